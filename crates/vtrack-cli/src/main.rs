@@ -1,5 +1,6 @@
 //! `vtrack`: the command-line front end of the vtrack simulator.
 
+mod compare;
 mod figures;
 mod output;
 mod plot;
@@ -7,6 +8,8 @@ mod png;
 mod progress;
 mod report;
 mod settings;
+mod spectra;
+mod table;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -56,6 +59,55 @@ enum Command {
         /// No progress bar and no table (errors only).
         #[arg(long, short)]
         quiet: bool,
+        /// File format of the time series and pad forces: csv, parquet or both.
+        #[arg(long, default_value = "csv", value_name = "csv|parquet|both")]
+        format: String,
+    },
+    /// Spectrum of one channel of a finished run over a time window (amplitude, or Welch PSD).
+    Spectrum {
+        /// Output folder of a finished run.
+        dir: PathBuf,
+        /// A time-series column (contact_force_n, a1_m_s2, rail_deflection_m, ...) or a
+        /// sleeper's pad force sleeper_J_n.
+        #[arg(long, default_value = "contact_force_n")]
+        channel: String,
+        /// Start of the time window, s (default: the start of the run).
+        #[arg(long = "from-s")]
+        from_s: Option<f64>,
+        /// End of the time window, s (default: the end of the run).
+        #[arg(long = "to-s")]
+        to_s: Option<f64>,
+        /// Data window: hann or rectangular.
+        #[arg(long, default_value = "hann")]
+        window: String,
+        /// Welch PSD with segments of this length, s, overlapping by half (instead of the
+        /// amplitude spectrum in the table and plot).
+        #[arg(long = "welch-segment-s")]
+        welch_segment_s: Option<f64>,
+        /// Highest frequency plotted and searched for peaks, Hz.
+        #[arg(long = "max-hz", default_value_t = 3000.0)]
+        max_hz: f64,
+        /// Number of peaks printed.
+        #[arg(long, default_value_t = 5)]
+        peaks: usize,
+    },
+    /// Overlay the contact force and spectra of several finished runs and print their
+    /// summaries side by side.
+    Compare {
+        /// Output folders of finished runs (two or more).
+        #[arg(required = true, num_args = 2..)]
+        dirs: Vec<PathBuf>,
+        /// Names of the runs in the plots, comma-separated (default: the folder names).
+        #[arg(long)]
+        labels: Option<String>,
+        /// Folder for the plots, summary.csv and compare.html.
+        #[arg(long, default_value = "vtrack-compare")]
+        out: PathBuf,
+    },
+    /// Redraw the plots and report.html of a finished run from its files (no rerun).
+    Plot {
+        /// Output folder of a finished run.
+        dir: PathBuf,
     },
     /// List the built-in cases.
     Presets,
@@ -88,6 +140,7 @@ fn main() -> ExitCode {
         out: PathBuf::from("vtrack-out"),
         sets: Vec::new(),
         quiet: false,
+        format: "csv".into(),
     }) {
         Command::Presets => {
             for p in PRESETS {
@@ -108,7 +161,56 @@ fn main() -> ExitCode {
             out,
             sets,
             quiet,
-        } => run(config, preset, out, sets, quiet),
+            format,
+        } => match output::Formats::parse(&format) {
+            Ok(f) => run(config, preset, out, sets, quiet, f),
+            Err(e) => fail(EXIT_USAGE, &e),
+        },
+        Command::Plot { dir } => redraw(&dir),
+        Command::Compare { dirs, labels, out } => {
+            match compare::run(&dirs, labels.as_deref(), &out) {
+                Ok(text) => {
+                    print!("{text}");
+                    println!("plots, summary.csv and compare.html in {}", out.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(EXIT_USAGE, &e),
+            }
+        }
+        Command::Spectrum {
+            dir,
+            channel,
+            from_s,
+            to_s,
+            window,
+            welch_segment_s,
+            max_hz,
+            peaks,
+        } => {
+            let window = match spectra::parse_window(&window) {
+                Ok(w) => w,
+                Err(e) => return fail(EXIT_USAGE, &e),
+            };
+            if !(max_hz.is_finite() && max_hz > 0.0) {
+                return fail(EXIT_USAGE, &format!("--max-hz = {max_hz}: allowed > 0 Hz"));
+            }
+            let q = spectra::Request {
+                channel,
+                from_s,
+                to_s,
+                window,
+                welch_segment_s,
+                max_hz,
+                peaks,
+            };
+            match spectra::run(&dir, &q) {
+                Ok(text) => {
+                    print!("{text}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(EXIT_USAGE, &e),
+            }
+        }
         Command::Flat {
             length_mm,
             radius_m,
@@ -186,6 +288,7 @@ fn run(
     out: PathBuf,
     sets: Vec<String>,
     quiet: bool,
+    formats: output::Formats,
 ) -> ExitCode {
     let loaded = match settings::load(config.as_deref(), preset.as_deref(), &sets) {
         Ok(l) => l,
@@ -244,7 +347,7 @@ fn run(
     let completed = done == steps;
     let results = obs.0.finish(sim.stats(), wall, completed);
     let toml_text = settings::commented_toml(&cfg, loaded.preset.as_deref().unwrap_or("from file"));
-    if let Err(e) = output::write_all(&out, &results, &toml_text) {
+    if let Err(e) = output::write_all(&out, &results, &toml_text, formats) {
         return fail(EXIT_USAGE, &e);
     }
     if !quiet {
@@ -259,6 +362,20 @@ fn run(
             out.display()
         );
         ExitCode::from(EXIT_INTERRUPTED)
+    }
+}
+
+fn redraw(dir: &std::path::Path) -> ExitCode {
+    let (r, config) = match output::read_run(dir) {
+        Ok(x) => x,
+        Err(e) => return fail(EXIT_USAGE, &e),
+    };
+    match output::draw(dir, &r, &config) {
+        Ok(names) => {
+            println!("vtrack: redrew {} files in {}", names.len(), dir.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(EXIT_USAGE, &e),
     }
 }
 

@@ -241,12 +241,15 @@ fn reduce(x: &[f64], y: &[f64], x0: f64, x1: f64, pixels: usize) -> Vec<(f64, f6
     }
     let mut out = Vec::with_capacity(2 * pixels + 2);
     let width = (x1 - x0) / pixels as f64;
+    // Samples that fall on a pixel boundary up to rounding go to the right-hand pixel, so that
+    // a run redrawn from its ten-digit CSV gives the same picture as the original.
+    let bin_of = |v: f64| ((v - x0) / width + 1e-6).floor();
     let mut i = 0;
     while i < x.len() {
-        let bin = ((x[i] - x0) / width).floor();
+        let bin = bin_of(x[i]);
         let (mut lo, mut hi) = ((x[i], y[i]), (x[i], y[i]));
         let mut j = i;
-        while j < x.len() && ((x[j] - x0) / width).floor() == bin {
+        while j < x.len() && bin_of(x[j]) == bin {
             if y[j] < lo.1 {
                 lo = (x[j], y[j]);
             }
@@ -274,9 +277,11 @@ fn ticks(a: f64, b: f64) -> Vec<f64> {
     let step = [1.0, 2.0, 5.0, 10.0]
         .iter()
         .map(|m| m * mag)
-        .find(|s| *s >= raw)
+        // The tolerance keeps the choice stable when the range is a round number give or
+        // take rounding (a run of 0.06 s read back from ten-digit CSV).
+        .find(|s| *s >= raw * (1.0 - 1e-6))
         .unwrap_or(10.0 * mag);
-    let mut t = (a / step).ceil() * step;
+    let mut t = (a / step - 1e-6).ceil() * step;
     let mut out = Vec::new();
     while t <= b + 1e-9 * step {
         out.push(if t.abs() < 1e-12 * step { 0.0 } else { t });

@@ -5,6 +5,9 @@ use crate::plot::Figure;
 use std::fmt::Write as _;
 use vtrack_core::results::RunResults;
 
+/// The pages' style sheet (inline: the pages load nothing).
+pub const STYLE: &str = "<style>body{font-family:DejaVu Sans,Arial,sans-serif;margin:2em;max-width:1000px}table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}pre{background:#f8f8f8;padding:1em;overflow-x:auto;font-size:11px}figure{margin:1em 0}</style>\n";
+
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -20,7 +23,8 @@ pub fn html(r: &RunResults, figures: &[(&'static str, Figure)], config_toml: &st
     let s = &r.summary;
     let mut h = String::with_capacity(400_000);
     h.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>vtrack run</title>\n");
-    h.push_str("<style>body{font-family:DejaVu Sans,Arial,sans-serif;margin:2em;max-width:1000px}table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}pre{background:#f8f8f8;padding:1em;overflow-x:auto;font-size:11px}figure{margin:1em 0}</style>\n</head><body>\n");
+    h.push_str(STYLE);
+    h.push_str("</head><body>\n");
     let _ = writeln!(
         h,
         "<h1>vtrack run{}</h1>",

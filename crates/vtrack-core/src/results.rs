@@ -8,7 +8,7 @@ use crate::config::Config;
 use crate::model::Model;
 use crate::solver::{Flow, Observer, SolverStats, Step};
 use crate::spectrum::{amplitude_spectrum, Spectrum};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
 /// Columns of the time series, named with their unit.
@@ -40,14 +40,15 @@ pub const SERIES_COLUMNS: &[&str] = &[
     "contact_force_2_n",
 ];
 
-const NCOL: usize = 25;
+/// Number of time-series columns.
+pub const NCOL: usize = SERIES_COLUMNS.len();
 
 /// Spectra above this frequency are searched for peaks (MODEL.md §8 / issue).
 pub const PEAK_SEARCH_MIN_HZ: f64 = 20.0;
 /// Most samples kept for the whole-run spectra (block-averaged beyond).
 const MAX_SPECTRUM_SAMPLES: usize = 4_000_000;
 
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct ContactLoss {
     pub start_s: f64,
     pub end_s: f64,
@@ -58,7 +59,7 @@ pub struct ContactLoss {
     pub defect: Option<usize>,
 }
 
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct SleeperPeak {
     pub index: usize,
     pub x_m: f64,
@@ -68,13 +69,13 @@ pub struct SleeperPeak {
     pub peak_ballast_force_n: f64,
 }
 
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct SleeperIncrease {
     pub index: usize,
     pub increase_n: f64,
 }
 
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Impact {
     pub time_s: f64,
     pub x_m: f64,
@@ -91,7 +92,7 @@ pub struct Impact {
     pub sleeper_force_increase: Vec<SleeperIncrease>,
 }
 
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Summary {
     pub preset: Option<String>,
     pub completed: bool,

@@ -23,6 +23,23 @@ impl Spectrum {
             .max_by(|a, b| a.1.total_cmp(b.1))
             .map(|(f, a)| (*f, *a))
     }
+
+    /// The `count` largest local maxima in (`f_min`, `f_max`] Hz, largest first:
+    /// (frequency, value). A bin is a local maximum when it exceeds its left neighbour and is
+    /// not exceeded by its right one.
+    pub fn peaks(&self, f_min: f64, f_max: f64, count: usize) -> Vec<(f64, f64)> {
+        let a = &self.amplitude;
+        let mut p: Vec<(f64, f64)> = (1..a.len().saturating_sub(1))
+            .filter(|&k| {
+                let f = self.frequency[k];
+                f > f_min && f <= f_max && a[k] > a[k - 1] && a[k] >= a[k + 1]
+            })
+            .map(|k| (self.frequency[k], a[k]))
+            .collect();
+        p.sort_by(|x, y| y.1.total_cmp(&x.1));
+        p.truncate(count);
+        p
+    }
 }
 
 /// Amplitude spectrum of samples `x` taken every `dt` seconds (rectangular window).
@@ -200,6 +217,29 @@ mod tests {
             "∫PSD = {total} vs {expect}"
         );
         assert_eq!(p.peak_above(20.0).unwrap().0, 125.0);
+    }
+
+    #[test]
+    fn peaks_are_the_local_maxima_largest_first() {
+        // Three sinusoids on bins (N = 1000, Δt = 1e-4 s: bins every 10 Hz) with amplitudes
+        // 3, 1 and 2: the Hann spectrum has its maxima exactly at their frequencies.
+        let (n, dt) = (1000, 1e-4);
+        let x: Vec<f64> = (0..n)
+            .map(|i| {
+                let t = i as f64 * dt;
+                3.0 * (TAU * 500.0 * t).sin()
+                    + (TAU * 1200.0 * t).sin()
+                    + 2.0 * (TAU * 2500.0 * t).cos()
+            })
+            .collect();
+        let s = windowed_amplitude_spectrum(&x, dt, Window::Hann);
+        let p = s.peaks(20.0, 5000.0, 3);
+        assert_eq!(p.len(), 3);
+        for ((f, a), (fe, ae)) in p.iter().zip([(500.0, 3.0), (2500.0, 2.0), (1200.0, 1.0)]) {
+            assert!((f - fe).abs() < 1e-9 && (a - ae).abs() < 1e-9, "{f} {a}");
+        }
+        // The band limit excludes what lies outside it.
+        assert_eq!(s.peaks(600.0, 2000.0, 5)[0].0, 1200.0);
     }
 
     #[test]
