@@ -314,7 +314,12 @@ fn compare_overlays_runs_and_prints_their_summaries_side_by_side() {
     short_run(
         &d,
         "p80",
-        &["--set", "vehicle.static_wheel_load=80000", "--format", "parquet"],
+        &[
+            "--set",
+            "vehicle.static_wheel_load=80000",
+            "--format",
+            "parquet",
+        ],
     );
     let text = ok(&vtrack(&["compare", "v100", "p80", "--out", "cmp"], &d));
     let peak = |run: &str| {
