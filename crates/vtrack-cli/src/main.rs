@@ -90,6 +90,10 @@ enum Command {
         /// Number of peaks printed.
         #[arg(long, default_value_t = 5)]
         peaks: usize,
+        /// Smallest distance between two listed peaks, octaves (0: every local maximum; the
+        /// default, a third of an octave, lists one line per resonance).
+        #[arg(long = "peak-separation-octaves", default_value_t = 1.0 / 3.0)]
+        peak_separation_octaves: f64,
     },
     /// Overlay the contact force and spectra of several finished runs and print their
     /// summaries side by side.
@@ -186,6 +190,7 @@ fn main() -> ExitCode {
             welch_segment_s,
             max_hz,
             peaks,
+            peak_separation_octaves,
         } => {
             let window = match spectra::parse_window(&window) {
                 Ok(w) => w,
@@ -193,6 +198,12 @@ fn main() -> ExitCode {
             };
             if !(max_hz.is_finite() && max_hz > 0.0) {
                 return fail(EXIT_USAGE, &format!("--max-hz = {max_hz}: allowed > 0 Hz"));
+            }
+            if !(peak_separation_octaves.is_finite() && peak_separation_octaves >= 0.0) {
+                return fail(
+                    EXIT_USAGE,
+                    &format!("--peak-separation-octaves = {peak_separation_octaves}: allowed >= 0"),
+                );
             }
             let q = spectra::Request {
                 channel,
@@ -202,6 +213,7 @@ fn main() -> ExitCode {
                 welch_segment_s,
                 max_hz,
                 peaks,
+                peak_separation_octaves,
             };
             match spectra::run(&dir, &q) {
                 Ok(text) => {

@@ -21,6 +21,8 @@ pub struct Request {
     pub welch_segment_s: Option<f64>,
     pub max_hz: f64,
     pub peaks: usize,
+    /// Peaks closer than this to a larger one are not listed, octaves.
+    pub peak_separation_octaves: f64,
 }
 
 pub fn parse_window(s: &str) -> Result<Window, String> {
@@ -134,7 +136,12 @@ pub fn analyse(dir: &Path, q: &Request) -> Result<Analysis, String> {
     let x = &x[i0..=i1];
     let spec = windowed_amplitude_spectrum(x, dt, q.window);
     let (unit, plot_unit, k) = channel_unit(&q.channel);
-    let mut peaks = spec.peaks(vtrack_core::results::PEAK_SEARCH_MIN_HZ, q.max_hz, q.peaks);
+    let mut peaks = spec.peaks(
+        vtrack_core::results::PEAK_SEARCH_MIN_HZ,
+        q.max_hz,
+        q.peaks,
+        q.peak_separation_octaves,
+    );
     // Ripples of rounding noise (a clean synthetic signal) are not peaks.
     let top = peaks.first().map_or(0.0, |p| p.1);
     peaks.retain(|p| p.1 >= 1e-6 * top);

@@ -26,18 +26,29 @@ impl Spectrum {
 
     /// The `count` largest local maxima in (`f_min`, `f_max`] Hz, largest first:
     /// (frequency, value). A bin is a local maximum when it exceeds its left neighbour and is
-    /// not exceeded by its right one.
-    pub fn peaks(&self, f_min: f64, f_max: f64, count: usize) -> Vec<(f64, f64)> {
+    /// not exceeded by its right one. A maximum less than `octaves` from a larger one already
+    /// taken (|log₂(f/f′)| < octaves) is left out: a periodic excitation, a flat hitting once
+    /// per wheel turn, makes a comb of lines under one resonance, and a third of an octave
+    /// keeps one line per resonance.
+    pub fn peaks(&self, f_min: f64, f_max: f64, count: usize, octaves: f64) -> Vec<(f64, f64)> {
         let a = &self.amplitude;
-        let mut p: Vec<(f64, f64)> = (1..a.len().saturating_sub(1))
+        let mut candidates: Vec<(f64, f64)> = (1..a.len().saturating_sub(1))
             .filter(|&k| {
                 let f = self.frequency[k];
                 f > f_min && f <= f_max && a[k] > a[k - 1] && a[k] >= a[k + 1]
             })
             .map(|k| (self.frequency[k], a[k]))
             .collect();
-        p.sort_by(|x, y| y.1.total_cmp(&x.1));
-        p.truncate(count);
+        candidates.sort_by(|x, y| y.1.total_cmp(&x.1));
+        let mut p: Vec<(f64, f64)> = Vec::with_capacity(count);
+        for c in candidates {
+            if p.len() == count {
+                break;
+            }
+            if p.iter().all(|q| (q.0 / c.0).log2().abs() >= octaves) {
+                p.push(c);
+            }
+        }
         p
     }
 }
@@ -233,13 +244,36 @@ mod tests {
             })
             .collect();
         let s = windowed_amplitude_spectrum(&x, dt, Window::Hann);
-        let p = s.peaks(20.0, 5000.0, 3);
+        let p = s.peaks(20.0, 5000.0, 3, 0.0);
         assert_eq!(p.len(), 3);
         for ((f, a), (fe, ae)) in p.iter().zip([(500.0, 3.0), (2500.0, 2.0), (1200.0, 1.0)]) {
             assert!((f - fe).abs() < 1e-9 && (a - ae).abs() < 1e-9, "{f} {a}");
         }
         // The band limit excludes what lies outside it.
-        assert_eq!(s.peaks(600.0, 2000.0, 5)[0].0, 1200.0);
+        assert_eq!(s.peaks(600.0, 2000.0, 5, 0.0)[0].0, 1200.0);
+        // A comb of lines 20 Hz apart (every other bin) under one resonance at 1 kHz, amplitudes
+        // 1 2 3 4 5 4 3 2 1, and a 2.5 tone at 300 Hz. Every line is a local maximum; a third
+        // of an octave (1000 ± 26 %) keeps one line of the comb.
+        let comb: Vec<f64> = (0..n)
+            .map(|i| {
+                let t = i as f64 * dt;
+                (0..9)
+                    .map(|j| {
+                        let f = 920.0 + 20.0 * j as f64;
+                        (5.0 - (j as f64 - 4.0).abs()) * (TAU * f * t).sin()
+                    })
+                    .sum::<f64>()
+                    + 2.5 * (TAU * 300.0 * t).sin()
+            })
+            .collect();
+        let s = windowed_amplitude_spectrum(&comb, dt, Window::Rectangular);
+        let p = s.peaks(20.0, 5000.0, 2, 1.0 / 3.0);
+        assert_eq!(p.len(), 2);
+        assert!((p[0].0 - 1000.0).abs() < 1e-9 && (p[0].1 - 5.0).abs() < 1e-9);
+        assert!((p[1].0 - 300.0).abs() < 1e-9 && (p[1].1 - 2.5).abs() < 1e-9);
+        // Without the separation the second is a line of the comb (980 or 1020 Hz, amplitude 4).
+        let p = s.peaks(20.0, 5000.0, 2, 0.0);
+        assert!(((p[1].0 - 1000.0).abs() - 20.0).abs() < 1e-9 && (p[1].1 - 4.0).abs() < 1e-9);
     }
 
     #[test]
