@@ -67,33 +67,8 @@ enum Command {
     Spectrum {
         /// Output folder of a finished run.
         dir: PathBuf,
-        /// A time-series column (contact_force_n, a1_m_s2, rail_deflection_m, ...) or a
-        /// sleeper's pad force sleeper_J_n.
-        #[arg(long, default_value = "contact_force_n")]
-        channel: String,
-        /// Start of the time window, s (default: the start of the run).
-        #[arg(long = "from-s")]
-        from_s: Option<f64>,
-        /// End of the time window, s (default: the end of the run).
-        #[arg(long = "to-s")]
-        to_s: Option<f64>,
-        /// Data window: hann or rectangular.
-        #[arg(long, default_value = "hann")]
-        window: String,
-        /// Welch PSD with segments of this length, s, overlapping by half (instead of the
-        /// amplitude spectrum in the table and plot).
-        #[arg(long = "welch-segment-s")]
-        welch_segment_s: Option<f64>,
-        /// Highest frequency plotted and searched for peaks, Hz.
-        #[arg(long = "max-hz", default_value_t = 3000.0)]
-        max_hz: f64,
-        /// Number of peaks printed.
-        #[arg(long, default_value_t = 5)]
-        peaks: usize,
-        /// Smallest distance between two listed peaks, octaves (0: every local maximum; the
-        /// default, a third of an octave, lists one line per resonance).
-        #[arg(long = "peak-separation-octaves", default_value_t = 1.0 / 3.0)]
-        peak_separation_octaves: f64,
+        #[command(flatten)]
+        request: spectra::Request,
     },
     /// Overlay the contact force and spectra of several finished runs and print their
     /// summaries side by side.
@@ -137,7 +112,18 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // clap would exit with 2 on a bad flag, the code of an invalid configuration here.
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(EXIT_USAGE)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
     match cli.command.unwrap_or(Command::Run {
         config: None,
         preset: None,
@@ -181,48 +167,13 @@ fn main() -> ExitCode {
                 Err(e) => fail(EXIT_USAGE, &e),
             }
         }
-        Command::Spectrum {
-            dir,
-            channel,
-            from_s,
-            to_s,
-            window,
-            welch_segment_s,
-            max_hz,
-            peaks,
-            peak_separation_octaves,
-        } => {
-            let window = match spectra::parse_window(&window) {
-                Ok(w) => w,
-                Err(e) => return fail(EXIT_USAGE, &e),
-            };
-            if !(max_hz.is_finite() && max_hz > 0.0) {
-                return fail(EXIT_USAGE, &format!("--max-hz = {max_hz}: allowed > 0 Hz"));
+        Command::Spectrum { dir, request } => match spectra::run(&dir, &request) {
+            Ok(text) => {
+                print!("{text}");
+                ExitCode::SUCCESS
             }
-            if !(peak_separation_octaves.is_finite() && peak_separation_octaves >= 0.0) {
-                return fail(
-                    EXIT_USAGE,
-                    &format!("--peak-separation-octaves = {peak_separation_octaves}: allowed >= 0"),
-                );
-            }
-            let q = spectra::Request {
-                channel,
-                from_s,
-                to_s,
-                window,
-                welch_segment_s,
-                max_hz,
-                peaks,
-                peak_separation_octaves,
-            };
-            match spectra::run(&dir, &q) {
-                Ok(text) => {
-                    print!("{text}");
-                    ExitCode::SUCCESS
-                }
-                Err(e) => fail(EXIT_USAGE, &e),
-            }
-        }
+            Err(e) => fail(EXIT_USAGE, &e),
+        },
         Command::Flat {
             length_mm,
             radius_m,

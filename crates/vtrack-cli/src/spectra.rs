@@ -11,26 +11,52 @@ use std::fmt::Write as _;
 use std::path::Path;
 use vtrack_core::spectrum::{welch_psd, windowed_amplitude_spectrum, Window};
 
-/// What to analyse.
-pub struct Request {
-    pub channel: String,
-    pub from_s: Option<f64>,
-    pub to_s: Option<f64>,
-    pub window: Window,
-    /// Welch segment length, s (`None`: no PSD).
-    pub welch_segment_s: Option<f64>,
-    pub max_hz: f64,
-    pub peaks: usize,
-    /// Peaks closer than this to a larger one are not listed, octaves.
-    pub peak_separation_octaves: f64,
+/// A data window, as chosen on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum WindowChoice {
+    Hann,
+    Rectangular,
 }
 
-pub fn parse_window(s: &str) -> Result<Window, String> {
-    match s {
-        "hann" => Ok(Window::Hann),
-        "rectangular" => Ok(Window::Rectangular),
-        other => Err(format!("--window = {other}: allowed hann or rectangular")),
+impl From<WindowChoice> for Window {
+    fn from(w: WindowChoice) -> Window {
+        match w {
+            WindowChoice::Hann => Window::Hann,
+            WindowChoice::Rectangular => Window::Rectangular,
+        }
     }
+}
+
+/// What to analyse (the options of `vtrack spectrum`).
+#[derive(Clone, Debug, clap::Args)]
+pub struct Request {
+    /// A time-series column (contact_force_n, a1_m_s2, rail_deflection_m, ...) or a
+    /// sleeper's pad force sleeper_J_n.
+    #[arg(long, default_value = "contact_force_n")]
+    pub channel: String,
+    /// Start of the time window, s (default: the start of the run).
+    #[arg(long = "from-s")]
+    pub from_s: Option<f64>,
+    /// End of the time window, s (default: the end of the run).
+    #[arg(long = "to-s")]
+    pub to_s: Option<f64>,
+    /// Data window.
+    #[arg(long, value_enum, default_value = "hann")]
+    pub window: WindowChoice,
+    /// Welch PSD with segments of this length, s, overlapping by half (instead of the
+    /// amplitude spectrum in the table and plot).
+    #[arg(long = "welch-segment-s")]
+    pub welch_segment_s: Option<f64>,
+    /// Highest frequency plotted and searched for peaks, Hz.
+    #[arg(long = "max-hz", default_value_t = 3000.0)]
+    pub max_hz: f64,
+    /// Number of peaks printed.
+    #[arg(long, default_value_t = 5)]
+    pub peaks: usize,
+    /// Smallest distance between two listed peaks, octaves (0: every local maximum; the
+    /// default, a third of an octave, lists one line per resonance).
+    #[arg(long = "peak-separation-octaves", default_value_t = 1.0 / 3.0)]
+    pub peak_separation_octaves: f64,
 }
 
 /// Unit of a channel from its name's suffix, and the unit and factor the plots use.
@@ -97,6 +123,16 @@ fn channel(dir: &Path, name: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
 }
 
 pub fn analyse(dir: &Path, q: &Request) -> Result<Analysis, String> {
+    if !(q.max_hz.is_finite() && q.max_hz > 0.0) {
+        return Err(format!("--max-hz = {}: allowed > 0 Hz", q.max_hz));
+    }
+    if !(q.peak_separation_octaves.is_finite() && q.peak_separation_octaves >= 0.0) {
+        return Err(format!(
+            "--peak-separation-octaves = {}: allowed >= 0",
+            q.peak_separation_octaves
+        ));
+    }
+    let window = Window::from(q.window);
     let (t, x) = channel(dir, &q.channel)?;
     if t.len() < 4 {
         return Err(format!(
@@ -134,7 +170,7 @@ pub fn analyse(dir: &Path, q: &Request) -> Result<Analysis, String> {
         ));
     }
     let x = &x[i0..=i1];
-    let spec = windowed_amplitude_spectrum(x, dt, q.window);
+    let spec = windowed_amplitude_spectrum(x, dt, window);
     let (unit, plot_unit, k) = channel_unit(&q.channel);
     let mut peaks = spec.peaks(
         vtrack_core::results::PEAK_SEARCH_MIN_HZ,
@@ -145,7 +181,7 @@ pub fn analyse(dir: &Path, q: &Request) -> Result<Analysis, String> {
     // Ripples of rounding noise (a clean synthetic signal) are not peaks.
     let top = peaks.first().map_or(0.0, |p| p.1);
     peaks.retain(|p| p.1 >= 1e-6 * top);
-    let wname = match q.window {
+    let wname = match window {
         Window::Hann => "Hann",
         Window::Rectangular => "rectangular",
     };
@@ -191,7 +227,7 @@ pub fn analyse(dir: &Path, q: &Request) -> Result<Analysis, String> {
                 x.len() as f64 * dt
             ));
         }
-        let psd = welch_psd(x, dt, seg, q.window);
+        let psd = welch_psd(x, dt, seg, window);
         // With a PSD requested the table and plot are the PSD's (its own, coarser frequency
         // grid); the printed peaks stay those of the amplitude spectrum.
         names = vec![

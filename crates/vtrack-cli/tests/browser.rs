@@ -6,6 +6,9 @@
 //! google-chrome on PATH. Without one the test says so and passes, unless
 //! `VTRACK_REQUIRE_BROWSER=1` (set by `.ci/run`, which installs Debian's chromium).
 
+mod common;
+
+use common::{scratch, short_run};
 use resvg::tiny_skia::Pixmap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -25,22 +28,6 @@ fn browser() -> Option<PathBuf> {
         }
     }
     None
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vtrack-browser-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn vtrack(args: &[&str], dir: &Path) {
-    let o = Command::new(env!("CARGO_BIN_EXE_vtrack"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
 /// Runs headless Chromium with `extra` arguments on `page`; returns its standard output.
@@ -270,23 +257,9 @@ fn report_and_comparison_pages_render_in_chromium() {
         return;
     };
     let d = scratch("pages");
-    let short = [
-        "-q",
-        "--set",
-        "simulation.duration=0.06",
-        "--set",
-        "simulation.time_step=1e-5",
-        "--set",
-        "contact.points=201",
-    ];
-    for (out, load) in [("a", "100000"), ("b", "80000")] {
-        let mut args = vec!["run", "--preset", "zygiene2015", "--out", out];
-        args.extend_from_slice(&short);
-        let set = format!("vehicle.static_wheel_load={load}");
-        args.extend_from_slice(&["--set", &set]);
-        vtrack(&args, &d);
-    }
-    vtrack(&["compare", "a", "b", "--out", "cmp"], &d);
+    short_run(&d, "a", &[]);
+    short_run(&d, "b", &["--set", "vehicle.static_wheel_load=80000"]);
+    common::ok(&common::vtrack(&["compare", "a", "b", "--out", "cmp"], &d));
     probe(&exe, &d.join("a"), "report.html", 11);
     probe(&exe, &d.join("cmp"), "compare.html", 5);
 }

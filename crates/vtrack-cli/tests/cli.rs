@@ -1,25 +1,12 @@
 //! The `vtrack` binary as a user drives it: presets, configs, runs, bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn vtrack(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vtrack"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("vtrack runs")
-}
+use common::{scratch, vtrack};
+use std::path::Path;
 
 fn summary_json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vtrack-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 const SHORT: &[&str] = &[
@@ -283,8 +270,13 @@ fn flat_prints_every_relation() {
     ] {
         assert!(t.contains(needle), "{needle} missing in\n{t}");
     }
-    let o = vtrack(&["flat", "--length-mm", "-3"], &std::env::temp_dir());
+    // An out-of-range value is an invalid input (2) that names the flag and the range; a
+    // malformed command line is a usage error (1).
+    let o = vtrack(&["flat", "--length-mm=-3"], &std::env::temp_dir());
     assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--length-mm = -3: allowed (0, 247.5] mm"));
+    let o = vtrack(&["flat", "--length-mm", "-3"], &std::env::temp_dir());
+    assert_eq!(o.status.code(), Some(1));
 }
 
 #[test]

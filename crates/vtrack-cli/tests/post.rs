@@ -1,54 +1,11 @@
 //! Working with finished runs: Parquet tables, `vtrack plot`, `vtrack spectrum`,
 //! `vtrack compare`.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn vtrack(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vtrack"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("vtrack runs")
-}
-
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "exit {:?}: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vtrack-post-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// 0.06 s of the reference case at Δt = 1e-5: the wheel reaches the flat at 0.055 s, so the run
-/// has an impact, a contact loss and a non-trivial spectrum.
-fn short_run(d: &Path, out: &str, extra: &[&str]) {
-    let mut args = vec![
-        "run",
-        "--preset",
-        "zygiene2015",
-        "--out",
-        out,
-        "-q",
-        "--set",
-        "simulation.duration=0.06",
-        "--set",
-        "simulation.time_step=1e-5",
-        "--set",
-        "contact.points=201",
-    ];
-    args.extend_from_slice(extra);
-    ok(&vtrack(&args, d));
-}
+use common::{ok, scratch, short_run, vtrack};
+use std::path::Path;
+use std::process::Command;
 
 fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap();
@@ -270,7 +227,10 @@ fn spectrum_of_a_synthetic_channel_gives_the_known_amplitudes_and_power() {
             &["--from-s", "0.2"][..],
             "allowed 0 <= from < to <= 0.0999 s",
         ),
-        (&["--window", "blackman"][..], "allowed hann or rectangular"),
+        (
+            &["--window", "blackman"][..],
+            "[possible values: hann, rectangular]",
+        ),
         (
             &["--welch-segment-s", "1"][..],
             "--welch-segment-s = 1: allowed",

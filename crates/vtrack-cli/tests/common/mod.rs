@@ -1,0 +1,54 @@
+//! What the binary's tests share: running `vtrack`, scratch folders, a short reference run.
+
+#![allow(dead_code)] // each test file uses its own part
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn vtrack(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vtrack"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("vtrack runs")
+}
+
+/// Standard output of a run that must succeed.
+pub fn ok(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "exit {:?}: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+/// An empty folder of this test process.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("vtrack-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// 0.06 s of the reference case at Δt = 1e-5 s and NP = 201 into `d/out`: the wheel reaches the
+/// flat at 0.055 s, so the run has an impact, a contact loss and a non-trivial spectrum.
+pub fn short_run(d: &Path, out: &str, extra: &[&str]) {
+    let mut args = vec![
+        "run",
+        "--preset",
+        "zygiene2015",
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "simulation.duration=0.06",
+        "--set",
+        "simulation.time_step=1e-5",
+        "--set",
+        "contact.points=201",
+    ];
+    args.extend_from_slice(extra);
+    ok(&vtrack(&args, d));
+}
