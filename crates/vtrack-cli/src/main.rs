@@ -379,9 +379,11 @@ fn print_table(r: &RunResults, out: &std::path::Path) {
         s.contact_loss_count,
         mean_loss * 1e3
     );
+    // Tracks without sleepers (rigid, lumped, winkler) have no nearest sleeper.
     if let Some(big) = s
         .impacts
         .iter()
+        .filter(|_| !s.sleepers.is_empty())
         .max_by(|a, b| a.peak_contact_force_n.total_cmp(&b.peak_contact_force_n))
     {
         println!(

@@ -14,6 +14,15 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// A sleeper-related cell, or a dash on a track without sleepers.
+fn sleeper_cell(s: &vtrack_core::results::Summary, text: String) -> String {
+    if s.sleepers.is_empty() {
+        "–".into()
+    } else {
+        text
+    }
+}
+
 fn opt(v: Option<f64>, scale: f64, digits: usize) -> String {
     v.map_or("–".into(), |x| format!("{:.*}", digits, x * scale))
 }
@@ -127,14 +136,14 @@ pub fn html(r: &RunResults, figures: &[(&'static str, Figure)], config_toml: &st
                 .max_by(|a, b| a.increase_n.total_cmp(&b.increase_n));
             let _ = writeln!(
                 h,
-                "<tr><td>{}</td><td>{:.5}</td><td>{:.3}</td><td>{:.1}</td><td>{}</td><td>{:+.3}</td><td>{:+.2}</td><td>{} / {}</td><td>{}</td></tr>",
+                "<tr><td>{}</td><td>{:.5}</td><td>{:.3}</td><td>{:.1}</td><td>{}</td><td>{}</td><td>{}</td><td>{} / {}</td><td>{}</td></tr>",
                 i + 1,
                 im.time_s,
                 im.x_m,
                 im.peak_contact_force_n / 1e3,
-                im.nearest_sleeper,
-                im.offset_from_sleeper_m,
-                im.bay_fraction,
+                sleeper_cell(s, im.nearest_sleeper.to_string()),
+                sleeper_cell(s, format!("{:+.3}", im.offset_from_sleeper_m)),
+                sleeper_cell(s, format!("{:+.2}", im.bay_fraction)),
                 im.wheel,
                 im.defect,
                 top.map_or("–".into(), |t| format!("{:.1} (sleeper {})", t.increase_n / 1e3, t.index))

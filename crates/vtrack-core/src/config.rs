@@ -297,6 +297,31 @@ pub enum TrackModel {
     Rigid,
     /// One mass on a spring and damper to ground under the wheel (benchmark papers).
     Lumped,
+    /// The FE rail on a continuous viscoelastic (Winkler) foundation, no sleepers: the
+    /// textbook track of Timoshenko, Hetényi and Fryba, to set beside the discrete one.
+    Winkler,
+}
+
+/// Continuous foundation of the Winkler rail, per metre of rail.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WinklerFoundation {
+    /// Foundation modulus, N/m per m of rail (N/m²).
+    pub stiffness: f64,
+    /// Foundation damping, N s/m per m of rail (N s/m²).
+    pub damping: f64,
+}
+
+impl Default for WinklerFoundation {
+    /// The reference track smeared over its sleeper spacing: k = k_seat / a, with k_seat the
+    /// pad–ballast–sub-ballast–soil–base chain in series (1.88e7 N/m per seat / 0.5435 m =
+    /// 3.46e7 N/m²), and the pad damping per metre, 7.5e4 / 0.5435 = 1.38e5 N s/m² [est].
+    fn default() -> Self {
+        Self {
+            stiffness: 3.46e7,
+            damping: 1.38e5,
+        }
+    }
 }
 
 /// Lumped track parameters.
@@ -358,6 +383,8 @@ pub struct Track {
     pub model: TrackModel,
     /// The lumped track's mass, spring and damper (model = "lumped").
     pub lumped: LumpedTrack,
+    /// The continuous foundation (model = "winkler").
+    pub winkler: WinklerFoundation,
     pub bays: usize,
     pub sleeper_spacing: f64,
     pub pads: PadLaw,
@@ -400,6 +427,7 @@ impl Default for Track {
         Self {
             model: TrackModel::Discrete,
             lumped: LumpedTrack::default(),
+            winkler: WinklerFoundation::default(),
             bays: 40,
             sleeper_spacing: 0.5435,
             pads: PadLaw::Fastened,
@@ -679,7 +707,9 @@ fields! {
     "rail.elements_per_bay", "-", "[1, 200]", "Hermite elements between two sleepers (default 14)";
     "rail.ends", "-", "free | pinned | clamped", "rail end condition (pinned/clamped at the gravity-settled level)";
     "rail.initial_deformation", "m", "[[x, w], ...] with x increasing", "stress-free initial rail shape w0(x)";
-    "track.model", "-", "discrete | rigid | lumped", "track model: FE rail on discrete supports, a rigid rail, or one mass on a spring under the wheel";
+    "track.model", "-", "discrete | rigid | lumped | winkler", "track model: FE rail on discrete supports, a rigid rail, one mass on a spring under the wheel, or the FE rail on a continuous foundation (meshed over bays x sleeper_spacing, elements_per_bay per bay)";
+    "track.winkler.stiffness", "N/m^2", "(0, 1e10]", "foundation modulus per metre of rail (est. 3.46e7, the reference track's seat stiffness / spacing)";
+    "track.winkler.damping", "N s/m^2", "[0, 1e8]", "foundation damping per metre of rail (est. 1.38e5, the pad damping / spacing)";
     "track.lumped.mass", "kg", "(0, 1e5]", "lumped track mass (est. 250 kg)";
     "track.lumped.stiffness", "N/m", "(0, 1e11]", "lumped track stiffness (est. 6.7e7 N/m, the reference track's static stiffness)";
     "track.lumped.damping", "N s/m", "[0, 1e8]", "lumped track damping (est.)";
@@ -1062,7 +1092,9 @@ impl Config {
         ] {
             c.non_negative(p, x, 1e8);
         }
-        if v.model == VehicleModel::Bogie && self.track.model != TrackModel::Discrete {
+        if v.model == VehicleModel::Bogie
+            && matches!(self.track.model, TrackModel::Rigid | TrackModel::Lumped)
+        {
             c.push(
                 "track.model",
                 format!("{:?}", self.track.model).to_lowercase(),
@@ -1354,6 +1386,34 @@ impl Config {
                 Closed(1e10),
             );
         }
+        if t.model == TrackModel::Winkler {
+            c.positive("track.winkler.stiffness", t.winkler.stiffness, 1e10);
+            c.non_negative("track.winkler.damping", t.winkler.damping, 1e8);
+            // What belongs to sleepers has no meaning on a continuous foundation.
+            let why = Some("the Winkler track has no sleepers".to_string());
+            if !t.sleeper_overrides.is_empty() {
+                c.push(
+                    "track.sleeper_overrides",
+                    format!("{} entries", t.sleeper_overrides.len()),
+                    "empty with track.model = \"winkler\"".into(),
+                    why.clone(),
+                );
+            }
+            for (path, set) in [
+                ("track.fastening", t.fastening.is_some()),
+                ("track.ballast_shear", t.ballast_shear.is_some()),
+                ("track.midspan_contact.enabled", t.midspan_contact.enabled),
+            ] {
+                if set {
+                    c.push(
+                        path,
+                        "set".into(),
+                        "absent with track.model = \"winkler\"".into(),
+                        why.clone(),
+                    );
+                }
+            }
+        }
         if t.model == TrackModel::Lumped {
             c.positive("track.lumped.mass", t.lumped.mass, 1e5);
             c.positive("track.lumped.stiffness", t.lumped.stiffness, 1e11);
@@ -1611,6 +1671,30 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("track.model = lumped"));
+    }
+
+    #[test]
+    fn a_winkler_track_refuses_what_belongs_to_sleepers_and_carries_a_bogie() {
+        let mut c = Config::default();
+        c.track.model = TrackModel::Winkler;
+        c.vehicle.model = VehicleModel::Bogie;
+        c.track.bays = 44;
+        c.validate().unwrap();
+        c.track.fastening = Some(Fastening {
+            clip_preload: 20e3,
+            clip_stiffness: 1e6,
+        });
+        c.track.midspan_contact.enabled = true;
+        c.track.winkler.stiffness = 0.0;
+        let e = c.validate().unwrap_err().to_string();
+        for needle in [
+            "track.fastening = set: allowed absent with track.model = \"winkler\"",
+            "track.midspan_contact.enabled = set",
+            "track.winkler.stiffness = 0: allowed (0, 1e10] N/m^2",
+            "the Winkler track has no sleepers",
+        ] {
+            assert!(e.contains(needle), "{needle} not in {e}");
+        }
     }
 
     #[test]

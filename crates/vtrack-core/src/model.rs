@@ -200,7 +200,7 @@ pub struct RailWheel {
 impl Model {
     /// Builds the model of a validated configuration.
     pub fn build(cfg: &Config) -> Model {
-        if cfg.track.model != TrackModel::Discrete {
+        if matches!(cfg.track.model, TrackModel::Rigid | TrackModel::Lumped) {
             return Self::build_point_track(cfg);
         }
         let t = &cfg.track;
@@ -217,11 +217,13 @@ impl Model {
         let mut rail_w = Vec::with_capacity(n_nodes);
         let mut rail_theta = Vec::with_capacity(n_nodes);
         let mut sleepers = Vec::with_capacity(t.bays + 1);
+        // A Winkler track is the rail alone on its foundation: no sleeper blocks.
+        let winkler = t.model == TrackModel::Winkler;
         for i in 0..n_nodes {
             rail_w.push(next);
             rail_theta.push(next + 1);
             next += 2;
-            if i % ne_bay == 0 {
+            if i % ne_bay == 0 && !winkler {
                 sleepers.push(SleeperDofs {
                     sleeper: next,
                     ballast: next + 1,
@@ -278,12 +280,26 @@ impl Model {
             q * le / 2.0,
             -q * le * le / 12.0,
         ];
+        // Continuous foundation: ∫ Nᵀ k N dx and ∫ Nᵀ c N dx, the consistent "mass" matrix of
+        // the element with k (or c) in place of the mass per length.
+        let (kf, cf) = if winkler {
+            (
+                rail::element_mass(t.winkler.stiffness, le),
+                rail::element_mass(t.winkler.damping, le),
+            )
+        } else {
+            ([[0.0; 4]; 4], [[0.0; 4]; 4])
+        };
         for e in 0..n_el {
             let d = [rail_w[e], rail_theta[e], rail_w[e + 1], rail_theta[e + 1]];
             mass.add_element(&d, &me);
             k_rail.add_element(&d, &ke);
             stiffness.add_element(&d, &ke);
             stiffness.add_element(&d, &kg);
+            if winkler {
+                stiffness.add_element(&d, &kf);
+                damping.add_element(&d, &cf);
+            }
             for j in 0..4 {
                 load[d[j]] += fe[j];
             }
@@ -549,7 +565,9 @@ impl Model {
                 load[0] -= l.mass * g;
                 two_sided.push(tie(&[(0, -1.0)], l.stiffness, l.damping));
             }
-            TrackModel::Discrete => unreachable!("discrete tracks are built by `build`"),
+            TrackModel::Discrete | TrackModel::Winkler => {
+                unreachable!("FE rails are built by `build`")
+            }
         }
         add_vehicle(&layout, &vehicle_dofs, &mut mass, &mut load, &mut two_sided);
         for l in &two_sided {

@@ -48,6 +48,11 @@ pub const PRESETS: &[Preset] = &[
         build: lumped_track,
     },
     Preset {
+        name: "winkler-rail",
+        description: "the reference vehicle and flat on the R65 rail on a continuous foundation equivalent to the reference track (3.46e7 N/m^2)",
+        build: winkler_rail,
+    },
+    Preset {
         name: "timoshenko",
         description: "the reference case with Rayleigh-Timoshenko rail elements (shear and rotary inertia)",
         build: timoshenko,
@@ -130,6 +135,14 @@ pub fn rigid_rail() -> Config {
 pub fn lumped_track() -> Config {
     let mut c = single_mass();
     c.track.model = TrackModel::Lumped;
+    c
+}
+
+/// The reference case with the sleepers smeared into a continuous foundation of the same
+/// modulus per metre (`WinklerFoundation::default`).
+pub fn winkler_rail() -> Config {
+    let mut c = Config::default();
+    c.track.model = TrackModel::Winkler;
     c
 }
 

@@ -634,3 +634,151 @@ fn links_at_their_threshold_do_not_stall_newton() {
     assert_eq!(s.contact_loss_count, 1);
     assert!(s.peak_contact_force_n > 2e5);
 }
+
+/// A round wheel standing (or rolling) on the R65 rail on the default continuous foundation.
+fn winkler_track() -> Config {
+    let mut c = presets::winkler_rail();
+    c.wheel.defects.clear();
+    c.wheel.representation = TreadRepresentation::Exact;
+    c.vehicle.speed_kmh = 0.0;
+    c.rail.elements_per_bay = 8;
+    c.contact.points = 401;
+    c.simulation.time_step = 2e-5;
+    c.validate().unwrap();
+    c
+}
+
+#[test]
+fn a_winkler_rail_deflects_as_the_infinite_beam_on_an_elastic_foundation() {
+    // Hetényi: under a point load P, w(x) = (Pβ/2k) e^{−β|x|} (cos β|x| + sin β|x|) with
+    // β = (k/4EI)^{1/4}; the rail's own weight μg on a free rail sinks it uniformly by μg/k.
+    let c = winkler_track();
+    let sim = Simulation::new(&c).unwrap();
+    let m = &sim.model;
+    assert!(m.sleepers.is_empty());
+    let k = c.track.winkler.stiffness;
+    let ei = RailSection::R65.bending_stiffness();
+    let beta = (k / (4.0 * ei)).powf(0.25);
+    let p = c.vehicle.static_wheel_load;
+    let w0 = p * beta / (2.0 * k);
+    let grav = m.track_settlement();
+    let x0 = c.start_position();
+    let mu_g = RailSection::R65.mass_per_length * c.simulation.gravity;
+    for x in [2.0, x0, c.track_length() - 2.0] {
+        let (wg, _) = m.rail_deflection(&grav, x);
+        // A uniform load on a free beam on a foundation is a rigid sinking: exact.
+        assert!((wg + mu_g / k).abs() < 1e-9 * mu_g / k, "{wg} at {x}");
+    }
+    for r in [0.0, 0.5, 1.0, 1.5, 2.0, 3.0] {
+        let br = beta * r;
+        let expect = w0 * (-br).exp() * (br.cos() + br.sin());
+        for x in [x0 - r, x0 + r] {
+            let w = m.rail_deflection(&grav, x).0 - m.rail_deflection(&sim.u, x).0;
+            // Cubic Hermite elements (βl = 0.07) and the 18 mm contact patch instead of a
+            // point: both effects are ~1e-4 of w0.
+            assert!(
+                (w - expect).abs() < 2e-3 * w0,
+                "w({r} m) = {w:e}, Hetényi {expect:e} (w0 = {w0:e})"
+            );
+        }
+    }
+}
+
+/// Deflection under a constant load P moving at v on an infinite damped beam on a Winkler
+/// foundation, relative to the static one. In the load's frame ξ = x − vt the beam equation
+/// EI w + μ w_tt + c w_t + k w = −P δ(x − vt) becomes EI w + μv² w'' − cv w' + k w =
+/// −P δ(ξ), whose Fourier solution at ξ = 0 is w(0) = −(P/π) ∫₀^∞ A/(A² + B²) dq with
+/// A = EIq⁴ − μv²q² + k and B = cvq (Fryba, Vibration of solids and structures under moving
+/// loads, §8). Undamped it is 1/√(1 − (v/v_cr)²), v_cr = (4kEI/μ²)^{1/4}.
+fn moving_load_factor(ei: f64, mu: f64, k: f64, c: f64, v: f64) -> f64 {
+    let beta = (k / (4.0 * ei)).powf(0.25);
+    let integral = |moving: bool| {
+        // Trapezoid to 400β (the integrand is smooth, below v_cr A > 0), then the 1/(EIq⁴)
+        // tail in closed form.
+        let (q_max, n) = (400.0 * beta, 400_000);
+        let h = q_max / n as f64;
+        let f = |q: f64| {
+            let (vv, cc) = if moving { (v, c) } else { (0.0, 0.0) };
+            let a = ei * q.powi(4) - mu * vv * vv * q * q + k;
+            let b = cc * vv * q;
+            a / (a * a + b * b)
+        };
+        let mut s = 0.5 * (f(0.0) + f(q_max));
+        for i in 1..n {
+            s += f(i as f64 * h);
+        }
+        s * h + 1.0 / (3.0 * ei * q_max.powi(3))
+    };
+    integral(true) / integral(false)
+}
+
+#[test]
+fn a_load_moving_on_a_winkler_rail_deflects_it_more_towards_the_critical_speed() {
+    // A constant load moving on a beam on a Winkler foundation sinks it more than at rest,
+    // increasingly towards the critical speed v_cr = (4kEI/μ²)^{1/4} (`moving_load_factor`).
+    // A heavy, slender rail on a soft foundation brings v_cr down to 76 m/s: at 200 km/h
+    // α = 0.73 and the undamped factor is 1.46. With a round wheel the rail under it stays at
+    // one level in steady state, so the contact force is the static load.
+    let mut c = winkler_track();
+    c.vehicle = presets::single_mass().vehicle;
+    c.rail.profile = vtrack_core::config::RailProfileName::Custom;
+    c.rail.section = RailSection {
+        inertia: 1e-6,
+        mass_per_length: 500.0,
+        ..RailSection::R65
+    };
+    c.rail.damping_ratio = 0.0;
+    c.track.winkler.stiffness = 1e7;
+    // 10 % of the critical damping 2√(kμ) of the rail on its foundation, so that the start
+    // transient (the wheel bouncing at ~20 Hz, waves near the 22 Hz cut-on) dies out within
+    // the run; the theory includes it.
+    let zeta = 0.1;
+    c.track.winkler.damping = zeta * 2.0 * (1e7_f64 * 500.0).sqrt();
+    c.track.bays = 70;
+    c.simulation.duration = 0.3;
+    c.simulation.time_step = 5e-5;
+    let (k, ei, mu): (f64, f64, f64) = (1e7, 2.1e11 * 1e-6, 500.0);
+    let v_cr = (4.0 * k * ei / (mu * mu)).powf(0.25);
+    let static_w = {
+        let sim = Simulation::new(&c).unwrap();
+        let g = sim.model.track_settlement();
+        let x = c.start_position();
+        sim.model.rail_deflection(&g, x).0 - sim.model.rail_deflection(&sim.u, x).0
+    };
+    let beta = (k / (4.0 * ei)).powf(0.25);
+    assert!((static_w / (1e5 * beta / (2.0 * k)) - 1.0).abs() < 3e-3);
+    for speed_kmh in [100.0, 200.0] {
+        c.vehicle.speed_kmh = speed_kmh;
+        c.validate().unwrap();
+        let mut sim = Simulation::new(&c).unwrap();
+        let grav = sim.model.track_settlement();
+        let steps = (c.simulation.duration / c.simulation.time_step).round() as usize;
+        let mut sum = 0.0;
+        let mut count = 0;
+        for i in 0..steps {
+            sim.advance().unwrap();
+            // The last third of the run: the start transient has gone.
+            if i > 2 * steps / 3 {
+                let x = sim.view().wheel_position;
+                sum +=
+                    sim.model.rail_deflection(&grav, x).0 - sim.model.rail_deflection(&sim.u, x).0;
+                count += 1;
+            }
+        }
+        let ratio = sum / count as f64 / static_w;
+        let v = speed_kmh / 3.6;
+        let alpha = v / v_cr;
+        let expect = moving_load_factor(ei, mu, k, c.track.winkler.damping, v);
+        let undamped = 1.0 / (1.0 - alpha * alpha).sqrt();
+        assert!(
+            (moving_load_factor(ei, mu, k, 0.0, v) / undamped - 1.0).abs() < 1e-6,
+            "the quadrature reproduces the undamped closed form"
+        );
+        // Measured: 1.0686 against 1.0718 at 100 km/h, 1.4266 against 1.4288 at 200 km/h
+        // (0.30 % and 0.15 %; the wheel's residual bounce is ±1.5 % of the load).
+        assert!(
+            (ratio / expect - 1.0).abs() < 0.006,
+            "{speed_kmh} km/h: w/w_static = {ratio}, theory {expect} (undamped {undamped}, α = {alpha})"
+        );
+    }
+}
