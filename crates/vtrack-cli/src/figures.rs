@@ -4,7 +4,8 @@
 //! the units engineers read: kN, mm, ms, Hz.
 
 use crate::plot::Figure;
-use vtrack_core::results::RunResults;
+use vtrack_core::results::{RunResults, PEAK_SEARCH_MIN_HZ};
+use vtrack_core::spectrum::amplitude_spectrum;
 
 /// Half-width of the impact zoom, s.
 const ZOOM: f64 = 0.005;
@@ -203,16 +204,27 @@ pub fn figures(r: &RunResults) -> Vec<(&'static str, Figure)> {
         1.0,
     );
     let mut f = Figure::new(
-        "Amplitude spectrum of the wheel (m1) acceleration",
+        "Amplitude spectrum of the wheel (m1) and wheelset (m2) accelerations",
         "frequency, Hz",
         "amplitude, m/s²",
     )
-    .line("whole run", ax, ay);
+    .line("contact mass m1, whole run", ax, ay);
     if let (Some(hz), Some(a)) = (
         s.wheel_acceleration_spectrum_peak_hz,
         s.wheel_acceleration_spectrum_peak_m_s2,
     ) {
-        f.markers.push((hz, a, format!("{hz:.0} Hz")));
+        f.markers.push((hz, a, format!("m1: {hz:.0} Hz")));
+    }
+    // The wheelset's spectrum from the time series (at the output interval): the vehicles
+    // without a separate wheelset mass have a2 = 0 and no such line.
+    let a2 = column(r, "a2_m_s2");
+    if t.len() > 2 && a2.iter().any(|v| *v != 0.0) {
+        let spec = amplitude_spectrum(&a2, t[1] - t[0]);
+        let (x, y) = cut(&spec.frequency, &spec.amplitude, 1.0);
+        f = f.line("wheelset m2, whole run", x, y);
+        if let Some((hz, a)) = spec.peak_above(PEAK_SEARCH_MIN_HZ) {
+            f.markers.push((hz, a, format!("m2: {hz:.0} Hz")));
+        }
     }
     out.push(("spectrum_acceleration", f));
 

@@ -360,7 +360,12 @@ fn every_run_draws_its_plots_with_units() {
         ),
         (
             "spectrum_acceleration.svg",
-            &["frequency, Hz", "amplitude, m/s²"][..],
+            &[
+                "frequency, Hz",
+                "amplitude, m/s²",
+                "contact mass m1",
+                "wheelset m2",
+            ][..],
         ),
         ("sliding_velocity.svg", &["sliding velocity, m/s"][..]),
         ("creepage.svg", &["creepage"][..]),
