@@ -59,9 +59,9 @@ enum Command {
         /// No progress bar and no table (errors only).
         #[arg(long, short)]
         quiet: bool,
-        /// File format of the time series and pad forces: csv, parquet or both.
-        #[arg(long, default_value = "csv", value_name = "csv|parquet|both")]
-        format: String,
+        /// File format of the time series and pad forces.
+        #[arg(long, value_enum, default_value = "csv")]
+        format: output::TableFormat,
     },
     /// Spectrum of one channel of a finished run over a time window (amplitude, or Welch PSD).
     Spectrum {
@@ -130,7 +130,7 @@ fn main() -> ExitCode {
         out: PathBuf::from("vtrack-out"),
         sets: Vec::new(),
         quiet: false,
-        format: "csv".into(),
+        format: output::TableFormat::Csv,
     }) {
         Command::Presets => {
             for p in PRESETS {
@@ -152,10 +152,7 @@ fn main() -> ExitCode {
             sets,
             quiet,
             format,
-        } => match output::Formats::parse(&format) {
-            Ok(f) => run(config, preset, out, sets, quiet, f),
-            Err(e) => fail(EXIT_USAGE, &e),
-        },
+        } => run(config, preset, out, sets, quiet, format),
         Command::Plot { dir } => redraw(&dir),
         Command::Compare { dirs, labels, out } => {
             match compare::run(&dirs, labels.as_deref(), &out) {
@@ -251,7 +248,7 @@ fn run(
     out: PathBuf,
     sets: Vec<String>,
     quiet: bool,
-    formats: output::Formats,
+    format: output::TableFormat,
 ) -> ExitCode {
     let loaded = match settings::load(config.as_deref(), preset.as_deref(), &sets) {
         Ok(l) => l,
@@ -310,7 +307,7 @@ fn run(
     let completed = done == steps;
     let results = obs.0.finish(sim.stats(), wall, completed);
     let toml_text = settings::commented_toml(&cfg, loaded.preset.as_deref().unwrap_or("from file"));
-    if let Err(e) = output::write_all(&out, &results, &toml_text, formats) {
+    if let Err(e) = output::write_all(&out, &results, &toml_text, format) {
         return fail(EXIT_USAGE, &e);
     }
     if !quiet {

@@ -26,31 +26,21 @@ pub fn write_atomic(dir: &Path, name: &str, contents: &[u8]) -> Result<(), Strin
         .map_err(|e| format!("cannot rename {} to {}: {e}", tmp.display(), dest.display()))
 }
 
-/// The file formats of the tables that grow with the run length (time series, pad forces).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Formats {
-    pub csv: bool,
-    pub parquet: bool,
+/// File format of the tables that grow with the run length (time series, pad forces).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum TableFormat {
+    Csv,
+    Parquet,
+    Both,
 }
 
-impl Formats {
-    /// `csv`, `parquet` or `both`.
-    pub fn parse(s: &str) -> Result<Formats, String> {
-        match s {
-            "csv" => Ok(Formats {
-                csv: true,
-                parquet: false,
-            }),
-            "parquet" => Ok(Formats {
-                csv: false,
-                parquet: true,
-            }),
-            "both" => Ok(Formats {
-                csv: true,
-                parquet: true,
-            }),
-            other => Err(format!("--format = {other}: allowed csv, parquet or both")),
-        }
+impl TableFormat {
+    fn csv(self) -> bool {
+        self != TableFormat::Parquet
+    }
+
+    fn parquet(self) -> bool {
+        self != TableFormat::Csv
     }
 }
 
@@ -143,12 +133,14 @@ pub fn write_all(
     dir: &Path,
     r: &RunResults,
     config_toml: &str,
-    formats: Formats,
+    format: TableFormat,
 ) -> Result<Vec<String>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    // A previous run's summary would mark a half-rewritten folder as complete.
+    let _ = std::fs::remove_file(dir.join("summary.json"));
     let summary = serde_json::to_string_pretty(&r.summary).map_err(|e| e.to_string())?;
     // A rerun into the same folder in another format must not leave the old run's table.
-    for (stem, keep) in [("csv", formats.csv), ("parquet", formats.parquet)] {
+    for (stem, keep) in [("csv", format.csv()), ("parquet", format.parquet())] {
         if !keep {
             for t in ["timeseries", "pad_forces"] {
                 let _ = std::fs::remove_file(dir.join(format!("{t}.{stem}")));
@@ -171,10 +163,10 @@ pub fn write_all(
         ("timeseries", timeseries_table(r)),
         ("pad_forces", pad_table(r)),
     ] {
-        if formats.csv {
+        if format.csv() {
             files.push((format!("{stem}.csv"), table.to_csv().into_bytes()));
         }
-        if formats.parquet {
+        if format.parquet() {
             files.push((format!("{stem}.parquet"), table.to_parquet(&meta)?));
         }
     }

@@ -65,6 +65,10 @@ fn parquet_tables_hold_the_csv_values_with_units_in_the_names() {
     short_run(&d, "out", &["--format", "parquet"]);
     assert!(!d.join("out/timeseries.csv").exists());
     assert!(d.join("out/timeseries.parquet").exists());
+    let o = vtrack(&["run", "--format", "xlsx", "--out", "bad"], &d);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("[possible values: csv, parquet, both]"));
+    assert!(!d.join("bad").exists());
     // pandas (pyarrow) reads it when Python has it; CI installs both and insists.
     let require = std::env::var("VTRACK_REQUIRE_PANDAS").is_ok_and(|v| v == "1");
     let script = "import sys, pandas as pd\n\
