@@ -45,6 +45,8 @@ fn chromium(exe: &Path, profile: &Path, extra: &[String], page: &Path) -> String
         "--disable-background-networking",
         "--disable-component-update",
         "--disable-sync",
+        // Containers often have a small /dev/shm; Chromium then crashes on large pages.
+        "--disable-dev-shm-usage",
         "--hide-scrollbars",
         "--force-device-scale-factor=1",
     ])
