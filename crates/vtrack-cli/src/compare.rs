@@ -4,6 +4,7 @@
 //! by side (printed, `summary.csv`, and a self-contained `compare.html`).
 
 use crate::output::{read_run, write_atomic};
+use crate::plot::esc;
 use crate::plot::Figure;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -58,13 +59,6 @@ fn folder_name(d: &Path) -> String {
         .unwrap_or_else(|| d.display().to_string())
 }
 
-fn largest_impact_time(s: &Summary) -> f64 {
-    s.impacts
-        .iter()
-        .max_by(|a, b| a.peak_contact_force_n.total_cmp(&b.peak_contact_force_n))
-        .map_or(s.peak_contact_force_time_s, |i| i.time_s)
-}
-
 fn spectrum_line(f: Figure, label: &str, s: &Spectrum, k: f64) -> Figure {
     let (x, y): (Vec<f64>, Vec<f64>) = s
         .frequency
@@ -108,7 +102,10 @@ pub fn figures(runs: &[Run]) -> Vec<(&'static str, Figure)> {
         let t = res.series.column("time_s").unwrap_or_default();
         let f = res.series.column("contact_force_n").unwrap_or_default();
         force = force.line(&r.label, t.clone(), f.iter().map(|v| v * 1e-3).collect());
-        let tc = largest_impact_time(&res.summary);
+        let s = &res.summary;
+        let tc = s
+            .largest_impact()
+            .map_or(s.peak_contact_force_time_s, |i| i.time_s);
         let (zx, zy): (Vec<f64>, Vec<f64>) = t
             .iter()
             .zip(&f)
@@ -252,12 +249,6 @@ pub fn summary_csv(runs: &[Run]) -> String {
     s
 }
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
-
 fn html(runs: &[Run], figures: &[(&'static str, Figure)], dirs: &[PathBuf]) -> String {
     let mut h = String::from("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>vtrack comparison</title>\n");
     h.push_str(crate::report::STYLE);
@@ -297,9 +288,7 @@ pub fn run(dirs: &[PathBuf], labels: Option<&str>, out: &Path) -> Result<String,
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let figs = figures(&runs);
     for (stem, f) in &figs {
-        let svg = f.to_svg();
-        write_atomic(out, &format!("{stem}.svg"), svg.as_bytes())?;
-        write_atomic(out, &format!("{stem}.png"), &crate::png::render(&svg, 1.0)?)?;
+        crate::output::write_figure(out, stem, f)?;
     }
     write_atomic(out, "summary.csv", summary_csv(&runs).as_bytes())?;
     write_atomic(out, "compare.html", html(&runs, &figs, dirs).as_bytes())?;

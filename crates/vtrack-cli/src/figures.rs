@@ -63,9 +63,7 @@ pub fn figures(r: &RunResults) -> Vec<(&'static str, Figure)> {
 
     // Zoom on the largest impact (or the force peak without flats), time in ms from it.
     let tc = s
-        .impacts
-        .iter()
-        .max_by(|a, b| a.peak_contact_force_n.total_cmp(&b.peak_contact_force_n))
+        .largest_impact()
         .map_or(s.peak_contact_force_time_s, |i| i.time_s);
     let (zx, zy) = window(&t, &force, tc - ZOOM, tc + ZOOM, tc, 1e3, 1e-3);
     let mut f = Figure::new(
@@ -101,11 +99,7 @@ pub fn figures(r: &RunResults) -> Vec<(&'static str, Figure)> {
     // Pad forces of the sleepers around the impact.
     let ns = r.sleeper_count;
     if ns > 0 {
-        let near = s
-            .impacts
-            .iter()
-            .max_by(|a, b| a.peak_contact_force_n.total_cmp(&b.peak_contact_force_n))
-            .map_or(ns / 2, |i| i.nearest_sleeper);
+        let near = s.largest_impact().map_or(ns / 2, |i| i.nearest_sleeper);
         let mut f = Figure::new(
             "Force through the pads into the sleepers around the largest impact",
             "time from the impact, ms",

@@ -377,12 +377,7 @@ fn print_table(r: &RunResults, out: &std::path::Path) {
         mean_loss * 1e3
     );
     // Tracks without sleepers (rigid, lumped, winkler) have no nearest sleeper.
-    if let Some(big) = s
-        .impacts
-        .iter()
-        .filter(|_| !s.sleepers.is_empty())
-        .max_by(|a, b| a.peak_contact_force_n.total_cmp(&b.peak_contact_force_n))
-    {
+    if let Some(big) = s.largest_impact().filter(|_| !s.sleepers.is_empty()) {
         println!(
             "  {:<38} {:>12} ({:+.3} m from it)",
             "largest impact: nearest sleeper", big.nearest_sleeper, big.offset_from_sleeper_m

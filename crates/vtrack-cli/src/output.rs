@@ -26,6 +26,13 @@ pub fn write_atomic(dir: &Path, name: &str, contents: &[u8]) -> Result<(), Strin
         .map_err(|e| format!("cannot rename {} to {}: {e}", tmp.display(), dest.display()))
 }
 
+/// Writes a figure as `dir/stem.svg` and `dir/stem.png`.
+pub fn write_figure(dir: &Path, stem: &str, figure: &crate::plot::Figure) -> Result<(), String> {
+    let svg = figure.to_svg();
+    write_atomic(dir, &format!("{stem}.svg"), svg.as_bytes())?;
+    write_atomic(dir, &format!("{stem}.png"), &crate::png::render(&svg, 1.0)?)
+}
+
 /// File format of the tables that grow with the run length (time series, pad forces).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum TableFormat {
@@ -109,13 +116,7 @@ pub fn draw(dir: &Path, r: &RunResults, config_toml: &str) -> Result<Vec<String>
     let figures = crate::figures::figures(r);
     let mut names = Vec::new();
     for (stem, fig) in &figures {
-        let svg = fig.to_svg();
-        write_atomic(&plots, &format!("{stem}.svg"), svg.as_bytes())?;
-        write_atomic(
-            &plots,
-            &format!("{stem}.png"),
-            &crate::png::render(&svg, 1.0)?,
-        )?;
+        write_figure(&plots, stem, fig)?;
         names.push(format!("plots/{stem}.svg"));
         names.push(format!("plots/{stem}.png"));
     }

@@ -307,7 +307,8 @@ fn fmt_tick(t: f64) -> String {
     }
 }
 
-fn esc(s: &str) -> String {
+/// Text escaped for XML and HTML content.
+pub fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

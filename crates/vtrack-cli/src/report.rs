@@ -1,18 +1,12 @@
 //! `report.html`: one self-contained page per run (no network, no script): the run, the
 //! summary, the contact losses and impacts, every plot inline as SVG, and the configuration.
 
-use crate::plot::Figure;
+use crate::plot::{esc, Figure};
 use std::fmt::Write as _;
 use vtrack_core::results::RunResults;
 
 /// The pages' style sheet (inline: the pages load nothing).
 pub const STYLE: &str = "<style>body{font-family:DejaVu Sans,Arial,sans-serif;margin:2em;max-width:1000px}table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}pre{background:#f8f8f8;padding:1em;overflow-x:auto;font-size:11px}figure{margin:1em 0}</style>\n";
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
 
 /// A sleeper-related cell, or a dash on a track without sleepers.
 fn sleeper_cell(s: &vtrack_core::results::Summary, text: String) -> String {

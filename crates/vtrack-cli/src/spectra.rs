@@ -303,13 +303,7 @@ pub fn run(dir: &Path, q: &Request) -> Result<String, String> {
         &format!("{}.csv", an.file_stem),
         table.to_csv().as_bytes(),
     )?;
-    let svg = an.figure.to_svg();
-    write_atomic(&out, &format!("{}.svg", an.file_stem), svg.as_bytes())?;
-    write_atomic(
-        &out,
-        &format!("{}.png", an.file_stem),
-        &crate::png::render(&svg, 1.0)?,
-    )?;
+    crate::output::write_figure(&out, &an.file_stem, &an.figure)?;
     let (unit, _, _) = channel_unit(&q.channel);
     let mut s = String::new();
     let _ = writeln!(

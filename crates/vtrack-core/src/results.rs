@@ -126,6 +126,19 @@ pub struct Summary {
     pub newton_loose_steps: usize,
 }
 
+impl Summary {
+    /// The impact with the largest contact force.
+    pub fn largest_impact(&self) -> Option<&Impact> {
+        largest(&self.impacts)
+    }
+}
+
+fn largest(impacts: &[Impact]) -> Option<&Impact> {
+    impacts
+        .iter()
+        .max_by(|a, b| a.peak_contact_force_n.total_cmp(&b.peak_contact_force_n))
+}
+
 /// Decimated table of per-step quantities.
 #[derive(Clone, Debug, Default)]
 pub struct TimeSeries {
@@ -352,10 +365,7 @@ impl ResultsCollector {
         let fpk = spectrum_force.peak_above(PEAK_SEARCH_MIN_HZ);
         let apk = spectrum_acceleration.peak_above(PEAK_SEARCH_MIN_HZ);
         // Impact window centred on the largest impact (or on the force peak without flats).
-        let centre = impacts
-            .iter()
-            .max_by(|a, b| a.peak_contact_force_n.total_cmp(&b.peak_contact_force_n))
-            .map(|i| i.time_s);
+        let centre = largest(&impacts).map(|i| i.time_s);
         let (mut isf, mut isa, mut iwin) = (Spectrum::default(), Spectrum::default(), None);
         if let Some(tc) = centre {
             let t0 = (tc - 0.5 * self.impact_window).max(0.0);
