@@ -32,7 +32,7 @@ fn main() {
     let steps = step_count(&cfg);
 
     let t0 = Instant::now();
-    let mut sim = Simulation::new(&cfg).expect("static equilibrium");
+    let mut sim = Simulation::new(&cfg.validate().unwrap()).expect("static equilibrium");
     let setup = t0.elapsed().as_secs_f64();
     let mut res = ResultsCollector::new(&cfg, &sim.model, Some("zygiene2015"));
     let t1 = Instant::now();

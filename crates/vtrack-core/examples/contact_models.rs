@@ -5,7 +5,7 @@
 
 use std::f64::consts::PI;
 use vtrack_core::config::ContactModel;
-use vtrack_core::{presets, simulate};
+use vtrack_core::{observer::Silent, presets, simulate, RunOptions};
 
 fn main() {
     let dt: f64 = std::env::args()
@@ -35,7 +35,7 @@ fn main() {
             c.simulation.duration = PI * c.wheel.nominal_radius / c.vehicle.speed() + 0.015;
             c.simulation.output_interval = 1e-4;
             c.validate().expect("valid");
-            let s = simulate(&c, None).expect("run").summary;
+            let s = simulate(&c.validate().expect("valid"), &RunOptions::default(), &mut Silent).expect("run").summary;
             print!("{:>12.1}", s.peak_contact_force_n / 1e3);
         }
         println!();

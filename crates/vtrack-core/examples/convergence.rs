@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release -p vtrack-core --example convergence` (about a minute).
 
-use vtrack_core::{presets, simulate};
+use vtrack_core::{observer::Silent, presets, simulate, RunOptions};
 
 fn main() {
     let cases = [(1e-5, 1001), (1e-6, 1001), (1e-6, 401)];
@@ -18,7 +18,14 @@ fn main() {
         c.simulation.time_step = dt;
         c.contact.points = np;
         c.validate().expect("valid");
-        let s = simulate(&c, Some("zygiene2015")).expect("run").summary;
+        let s = simulate(
+            &c.validate().expect("valid"),
+            &RunOptions {
+                label: Some("zygiene2015".into()),
+                ..RunOptions::default()
+            },
+            &mut Silent,
+        ).expect("run").summary;
         let mean = s.contact_losses.iter().map(|l| l.duration_s).sum::<f64>()
             / s.contact_loss_count.max(1) as f64;
         println!(

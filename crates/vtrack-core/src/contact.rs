@@ -555,10 +555,11 @@ impl ContactPatch {
         (count, first.map_or(0.0, |f| (last - f) as f64 * self.ds))
     }
 
-    /// Longitudinal quantities of the last evaluation; `st` must be the converged block state.
+    /// Longitudinal quantities of the last evaluation; `qd(j)` is the converged velocity of
+    /// entry j of the contact block (rail DOFs of the touched elements in order, w then θ).
     pub fn longitudinal(
         &self,
-        st: &BlockState,
+        qd: impl Fn(usize) -> f64,
         omega: f64,
         head_height: f64,
         friction: Friction,
@@ -575,7 +576,7 @@ impl ContactPatch {
             }
             let j = 2 * (self.elem[k] - self.e_first);
             let nx = &self.nx[k];
-            let slope_rate: f64 = (0..4).map(|i| nx[i] * st.qd[j + i]).sum();
+            let slope_rate: f64 = (0..4).map(|i| nx[i] * qd(j + i)).sum();
             let v_wheel = v - omega * self.h[k];
             let v_rail = -head_height * slope_rate;
             let vs = v_wheel - v_rail;

@@ -6,7 +6,8 @@
 
 use crate::config::Config;
 use crate::model::Model;
-use crate::solver::{Flow, Observer, SolverStats, Step};
+use crate::observer::{Flow, Observer, Step};
+use crate::solver::SolverStats;
 use crate::spectrum::{amplitude_spectrum, Spectrum};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
@@ -182,8 +183,20 @@ struct ImpactWindow {
     max: Vec<f64>,
 }
 
+/// What a run keeps besides its summary.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Record {
+    /// The time series and pad forces at the output interval (the files of `vtrack run`).
+    #[default]
+    Full,
+    /// The summary (peaks, losses, sleepers, impacts, spectra) without the tables: what a
+    /// sweep case needs, in memory independent of the run length.
+    Summary,
+}
+
 /// Observer collecting the results of a run.
 pub struct ResultsCollector {
+    record: Record,
     preset: Option<String>,
     dt: f64,
     decimation: usize,
@@ -193,7 +206,6 @@ pub struct ResultsCollector {
     spacing: f64,
     dofs: usize,
     contact_points: usize,
-    duration: f64,
     series: TimeSeries,
     pad_times: Vec<f64>,
     /// Row-major pad forces, one row of `n_sleepers` per output time.
@@ -223,6 +235,11 @@ pub struct ResultsCollector {
 
 impl ResultsCollector {
     pub fn new(cfg: &Config, model: &Model, preset: Option<&str>) -> Self {
+        Self::with_record(cfg, model, preset, Record::Full)
+    }
+
+    /// A collector that keeps the tables of `record`.
+    pub fn with_record(cfg: &Config, model: &Model, preset: Option<&str>, record: Record) -> Self {
         let dt = cfg.simulation.time_step;
         let steps = (cfg.simulation.duration / dt).round() as usize;
         let decimation = ((cfg.simulation.output_interval / dt).round() as usize).max(1);
@@ -245,7 +262,9 @@ impl ResultsCollector {
             })
             .collect();
         let n_windows = windows.len();
+        let rows = if record == Record::Full { steps / decimation + 2 } else { 0 };
         Self {
+            record,
             preset: preset.map(str::to_string),
             dt,
             decimation,
@@ -255,12 +274,11 @@ impl ResultsCollector {
             spacing: model.sleeper_spacing,
             dofs: model.n,
             contact_points: cfg.contact.points,
-            duration: cfg.simulation.duration,
             series: TimeSeries {
-                rows: Vec::with_capacity(steps / decimation + 2),
+                rows: Vec::with_capacity(rows),
             },
-            pad_times: Vec::with_capacity(steps / decimation + 2),
-            pad_rows: Vec::with_capacity((steps / decimation + 2) * ns),
+            pad_times: Vec::with_capacity(rows),
+            pad_rows: Vec::with_capacity(rows * ns),
             force_samples: Vec::with_capacity(steps / block + 2),
             accel_samples: Vec::with_capacity(steps / block + 2),
             block,
@@ -416,7 +434,6 @@ impl ResultsCollector {
             refactorisations: stats.refactorisations,
             newton_loose_steps: stats.loose_steps,
         };
-        let _ = self.duration;
         RunResults {
             summary,
             series: self.series,
@@ -543,7 +560,7 @@ impl Observer for ResultsCollector {
             self.acc_a = 0.0;
             self.acc_n = 0;
         }
-        if s.index.is_multiple_of(self.decimation) {
+        if self.record == Record::Full && s.index.is_multiple_of(self.decimation) {
             let lg = s.longitudinal();
             let (points, patch) = s.patch();
             let (z, v, a) = (

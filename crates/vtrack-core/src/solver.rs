@@ -10,15 +10,25 @@
 //! When many supports have changed state the base state is updated and A refactorised.
 
 use crate::band::{BandLdlt, PairBand, SymBand};
-use crate::config::{Config, ContactDamping, ContactModel, FrictionLaw};
-use crate::contact::{BlockState, ContactLaw, ContactPatch, Friction, Longitudinal, PatchLaw};
+use crate::contact::{BlockState, ContactPatch};
 use crate::dense::DenseLu;
 use crate::flexibility::{ColumnCache, NONE};
-use crate::model::Model;
+use crate::model::{BuildError, Model};
+use crate::observer::{Flow, Observer, Step};
 use std::fmt;
 
 pub use crate::newmark::Newmark;
-pub use crate::observer::{Flow, Observer, Step};
+
+/// Time step and Newton controls (MODEL.md §7).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverSettings {
+    /// Newmark time step, s.
+    pub time_step: f64,
+    /// Newton stops when the largest displacement update is below this, m.
+    pub newton_tolerance: f64,
+    /// Newton iterations per step before the step is declared diverged.
+    pub max_newton_iterations: usize,
+}
 
 /// Why a run stopped early.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,6 +42,14 @@ pub enum RunError {
     },
     /// The linear system is not positive definite (e.g. axial force above buckling).
     Singular { detail: String },
+    /// The model could not be built from the configuration.
+    Build(BuildError),
+}
+
+impl From<BuildError> for RunError {
+    fn from(e: BuildError) -> Self {
+        RunError::Build(e)
+    }
 }
 
 impl fmt::Display for RunError {
@@ -49,6 +67,7 @@ impl fmt::Display for RunError {
                 )
             }
             RunError::Singular { detail } => write!(f, "the system matrix is singular: {detail}"),
+            RunError::Build(e) => write!(f, "{e}"),
         }
     }
 }
@@ -87,7 +106,6 @@ pub struct Simulation {
     nm: Newmark,
     tol: f64,
     max_iter: usize,
-    friction: Friction,
     // Linear part in the current base state.
     base_closed: Vec<bool>,
     k_eff: SymBand,
@@ -145,47 +163,20 @@ enum Mode {
 }
 
 impl Simulation {
-    /// Builds the model and finds the static equilibrium (MODEL.md §0).
-    pub fn new(cfg: &Config) -> Result<Self, RunError> {
-        let model = Model::build(cfg);
+    /// Takes a built model and finds its static equilibrium (MODEL.md §0).
+    pub fn from_model(model: Model, settings: SolverSettings) -> Result<Self, RunError> {
         let n = model.n;
         let hb = model.half_bandwidth;
-        let e = cfg.contact.restitution;
-        let law = ContactLaw {
-            model: match cfg.contact.model {
-                ContactModel::Winkler => PatchLaw::Winkler,
-                ContactModel::SeedLiteral => PatchLaw::SeedLiteral,
-                ContactModel::HertzTrajectory => PatchLaw::HertzTrajectory,
-                ContactModel::HertzProfile => PatchLaw::HertzProfile,
-            },
-            hertz: cfg.hertz_constant(),
-            damping_factor: match cfg.contact.damping {
-                ContactDamping::None => 0.0,
-                ContactDamping::LankaraniNikravesh => ContactLaw::lankarani_nikravesh(e),
-                ContactDamping::HuntCrossley => ContactLaw::hunt_crossley(e),
-            },
-            min_approach_velocity: cfg.contact.min_approach_velocity,
-            static_approach_velocity: cfg.contact.static_approach_velocity,
-        };
-        let friction = match cfg.contact.friction_law {
-            FrictionLaw::Coulomb => Friction::Coulomb {
-                mu: cfg.contact.friction_coefficient,
-                v_reg: cfg.contact.slip_regularisation,
-            },
-            FrictionLaw::Kalker => Friction::Kalker {
-                mu: cfg.contact.friction_coefficient,
-                creep_coefficient: cfg.contact.creep_coefficient,
-            },
-        };
+        let setup = model.contact;
         let contacts: Vec<ContactPatch> = model
             .wheels
             .iter()
             .map(|_| {
                 let mut p = ContactPatch::new(
-                    law,
-                    cfg.wheel.nominal_radius,
-                    cfg.window_length(),
-                    cfg.contact.points,
+                    setup.law,
+                    setup.nominal_radius,
+                    setup.window_length,
+                    setup.points,
                 );
                 p.set_shear_parameter(model.shear_parameter);
                 p
@@ -200,10 +191,9 @@ impl Simulation {
             BandLdlt::factor(&m).unwrap()
         };
         let mut sim = Self {
-            nm: Newmark::average_acceleration(cfg.simulation.time_step),
-            tol: cfg.simulation.newton_tolerance,
-            max_iter: cfg.simulation.max_newton_iterations as usize,
-            friction,
+            nm: Newmark::average_acceleration(settings.time_step),
+            tol: settings.newton_tolerance,
+            max_iter: settings.max_newton_iterations,
             base_closed,
             k_eff: SymBand::zeros(n, hb),
             c_eff: SymBand::zeros(n, hb),
@@ -929,56 +919,11 @@ impl Simulation {
             pad_forces: &self.pad_forces,
             ballast_forces: &self.ballast_forces,
             newton_iterations: self.last_iterations,
-            sim: self,
+            model: m,
+            u: &self.u,
+            v: &self.v,
+            contacts: &self.contacts,
         }
-    }
-
-    pub(crate) fn patch(&self) -> (usize, f64) {
-        self.contacts[0].patch()
-    }
-
-    pub(crate) fn rail_deflection_under_wheel(&self) -> f64 {
-        let m = &self.model;
-        let x = self.wheel_position();
-        let w0 = m.initial_deformation.as_ref().map_or(0.0, |p| p.eval(x).0);
-        m.rail_deflection(&self.u, x).0 + w0
-    }
-
-    pub(crate) fn longitudinal(&self) -> Longitudinal {
-        let m = &self.model;
-        let contact = &self.contacts[0];
-        let z1 = m.wheels[0].dof;
-        let Some((e0, e1)) = contact.elements() else {
-            return Longitudinal::default();
-        };
-        // Stack buffers: this runs at every output step, inside the time loop.
-        const CAP: usize = 256;
-        let len = 2 * (e1 - e0 + 2) + 1;
-        if len > CAP {
-            return Longitudinal::default();
-        }
-        let (mut qb, mut qdb) = ([0.0; CAP], [0.0; CAP]);
-        for (i, node) in (e0..=e1 + 1).enumerate() {
-            qb[2 * i] = self.u[m.rail_w[node]];
-            qb[2 * i + 1] = self.u[m.rail_theta[node]];
-            qdb[2 * i] = self.v[m.rail_w[node]];
-            qdb[2 * i + 1] = self.v[m.rail_theta[node]];
-        }
-        qb[len - 1] = self.u[z1];
-        qdb[len - 1] = self.v[z1];
-        let (q, qd) = (&qb[..len], &qdb[..len]);
-        let st = BlockState {
-            q,
-            qd,
-            rate_gain: 0.0,
-            dynamic: true,
-        };
-        contact.longitudinal(
-            &st,
-            m.angular_velocity,
-            m.section.head_height,
-            self.friction,
-        )
     }
 
     /// Runs `steps` steps, handing each (and the static state first) to the observer.

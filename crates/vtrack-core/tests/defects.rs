@@ -4,7 +4,9 @@
 use std::f64::consts::PI;
 use vtrack_core::config::{Config, Dip, TreadRepresentation, WheelDefect};
 use vtrack_core::flat::chord_depth;
-use vtrack_core::{presets, simulate};
+mod common;
+use common::simulate;
+use vtrack_core::presets;
 
 fn case(defects: Vec<WheelDefect>, repr: TreadRepresentation) -> Config {
     let mut c = presets::zygiene2015();
@@ -149,7 +151,7 @@ fn every_contact_model_gives_hertz_for_a_round_wheel_at_rest() {
         let mut c = presets::zygiene2015_smooth();
         c.contact.model = model;
         c.validate().unwrap();
-        let sim = vtrack_core::Simulation::new(&c).unwrap();
+        let sim = vtrack_core::Simulation::new(&c.validate().unwrap()).unwrap();
         let v = sim.view();
         assert!((v.contact_force / 1e5 - 1.0).abs() < 1e-9);
         let delta = v.rail_deflection() - v.vehicle_displacement[0];
@@ -295,7 +297,7 @@ fn the_bogie_shares_the_load_and_each_wheel_has_its_own_flat() {
     }];
     c.validate().unwrap();
     assert_eq!(c.vehicle.model, VehicleModel::Bogie);
-    let sim = vtrack_core::Simulation::new(&c).unwrap();
+    let sim = vtrack_core::Simulation::new(&c.validate().unwrap()).unwrap();
     let v = sim.view();
     // Symmetric static state: each wheel carries P0 (to the track's asymmetry, < 0.1 %).
     assert_eq!(v.wheel_forces.len(), 2);
@@ -318,7 +320,7 @@ fn the_single_mass_vehicle_carries_its_load_statically() {
     c.simulation.duration = 0.075;
     c.contact.points = 401;
     c.validate().unwrap();
-    let sim = vtrack_core::Simulation::new(&c).unwrap();
+    let sim = vtrack_core::Simulation::new(&c.validate().unwrap()).unwrap();
     assert!((sim.view().contact_force / 1e5 - 1.0).abs() < 1e-9);
     let s = simulate(&c, None).unwrap().summary;
     assert_eq!(s.contact_loss_count, 1);

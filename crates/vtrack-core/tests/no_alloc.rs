@@ -50,7 +50,7 @@ fn the_time_loop_does_not_allocate() {
             ballast_stiffness: None,
         });
     c.validate().unwrap();
-    let mut sim = Simulation::new(&c).unwrap();
+    let mut sim = Simulation::new(&c.validate().unwrap()).unwrap();
     let mut res = ResultsCollector::new(&c, &sim.model, None);
     res.observe(&sim.view());
     let steps = vtrack_core::step_count(&c);

@@ -1,5 +1,6 @@
 //! Physics checks of the assembled model against closed-form results (MODEL.md §2–§7).
 
+mod common;
 use vtrack_core::band::{BandLdlt, SymBand};
 use vtrack_core::config::{Config, SleeperOverride, TreadRepresentation};
 use vtrack_core::presets;
@@ -62,9 +63,9 @@ fn static_deflection_matches_the_winkler_beam() {
     // w0 = P β / (2k), β = (k / 4EI)^{1/4} (Hetényi). βa ≈ 0.2 here, so the discrete supports
     // act as a continuous foundation to within ~1 %.
     let (c, at) = close_supports();
-    let sim = Simulation::new(&c).unwrap();
+    let sim = Simulation::new(&c.validate().unwrap()).unwrap();
     let m = &sim.model;
-    let gravity_only = m.track_settlement();
+    let gravity_only = m.track_settlement().unwrap();
     let x = c.start_position();
     let (w_total, _) = m.rail_deflection(&sim.u, x);
     let (w_grav, _) = m.rail_deflection(&gravity_only, x);
@@ -98,7 +99,7 @@ fn static_deflection_matches_the_winkler_beam() {
 fn reference_track_static_pad_forces_balance_the_loads() {
     // Σ pad forces = wheel load + rail weight (the sleepers carry the rail and the wheel).
     let c = smooth();
-    let sim = Simulation::new(&c).unwrap();
+    let sim = Simulation::new(&c.validate().unwrap()).unwrap();
     let step = sim.view();
     let sum: f64 = step.pad_forces.iter().sum();
     let rail_weight = RailSection::R65.mass_per_length * c.track_length() * c.simulation.gravity;
@@ -126,7 +127,7 @@ fn a_sleeper_with_a_large_ballast_gap_carries_no_load() {
         ballast_stiffness: None,
     });
     c.validate().unwrap();
-    let mut sim = Simulation::new(&c).unwrap();
+    let mut sim = Simulation::new(&c.validate().unwrap()).unwrap();
     let weight = c.track.sleeper_mass * c.simulation.gravity;
     let v = sim.view();
     assert_eq!(v.ballast_forces[hanging], 0.0);
@@ -139,7 +140,7 @@ fn a_sleeper_with_a_large_ballast_gap_carries_no_load() {
     // hanging while the wheel is far and touches the ballast when the wheel comes close.
     let mut c2 = c.clone();
     c2.track.sleeper_overrides[0].ballast_gap = 1e-3;
-    let mut sim2 = Simulation::new(&c2).unwrap();
+    let mut sim2 = Simulation::new(&c2.validate().unwrap()).unwrap();
     assert_eq!(sim2.view().ballast_forces[hanging], 0.0);
     let mut max_ballast = 0.0f64;
     let mut touched_at = None;
@@ -268,7 +269,7 @@ fn energy_is_conserved_without_damping() {
     c.contact.points = 401;
     c.wheel.representation = TreadRepresentation::Exact;
     c.validate().unwrap();
-    let mut sim = Simulation::new(&c).unwrap();
+    let mut sim = Simulation::new(&c.validate().unwrap()).unwrap();
     let e_static = sim.energy();
     let z1 = sim.model.wheels[0].dof;
     sim.set_velocity(z1, -0.05);
@@ -291,7 +292,7 @@ fn a_nan_in_the_state_stops_the_run_with_time_and_hint() {
     let mut c = smooth();
     c.simulation.time_step = 1e-5;
     c.contact.points = 201;
-    let mut sim = Simulation::new(&c).unwrap();
+    let mut sim = Simulation::new(&c.validate().unwrap()).unwrap();
     for _ in 0..10 {
         sim.advance().unwrap();
     }
@@ -319,13 +320,15 @@ fn pinned_and_clamped_ends_hold_the_settled_level() {
     use vtrack_core::config::RailEnds;
     let mut free = smooth();
     free.vehicle.start_position = Some(6.0);
-    let base = Simulation::new(&free).unwrap();
+    // Statics only: a short run keeps the travel from x = 6 m on the rail (validation).
+    free.simulation.duration = 0.1;
+    let base = Simulation::new(&free.validate().unwrap()).unwrap();
     for ends in [RailEnds::Pinned, RailEnds::Clamped] {
         let mut c = free.clone();
         c.rail.ends = ends;
-        let sim = Simulation::new(&c).unwrap();
+        let sim = Simulation::new(&c.validate().unwrap()).unwrap();
         let m = &sim.model;
-        let settled = m.track_settlement();
+        let settled = m.track_settlement().unwrap();
         let last = m.rail_nodes() - 1;
         for node in [0, last] {
             let d = m.rail_w[node];
@@ -349,8 +352,8 @@ fn a_uniform_initial_deformation_is_a_rigid_shift_of_the_stress_free_rail() {
     let base = smooth();
     let mut c = base.clone();
     c.rail.initial_deformation = vec![[0.0, 2e-3], [c.track_length(), 2e-3]];
-    let a = Simulation::new(&base).unwrap();
-    let b = Simulation::new(&c).unwrap();
+    let a = Simulation::new(&base.validate().unwrap()).unwrap();
+    let b = Simulation::new(&c.validate().unwrap()).unwrap();
     let (va, vb) = (a.view(), b.view());
     assert!((va.contact_force - vb.contact_force).abs() < 1e-6 * va.contact_force);
     assert!(
@@ -373,7 +376,7 @@ fn midspan_roadbed_contact_acts_only_when_its_gap_closes() {
     open.track.midspan_contact.enabled = true;
     let mut closed = open.clone();
     closed.track.midspan_contact.gap = 0.0;
-    let w = |c: &Config| Simulation::new(c).unwrap().view().rail_deflection();
+    let w = |c: &Config| Simulation::new(&c.validate().unwrap()).unwrap().view().rail_deflection();
     let (w_base, w_open, w_closed) = (w(&base), w(&open), w(&closed));
     assert_eq!(w_base, w_open);
     assert!(
@@ -389,10 +392,10 @@ fn one_sided_pads_let_the_rail_lift_and_fastened_pads_hold_it() {
     use vtrack_core::config::PadLaw;
     let mut c = smooth();
     c.track.pads = PadLaw::OneSided;
-    let sim = Simulation::new(&c).unwrap();
+    let sim = Simulation::new(&c.validate().unwrap()).unwrap();
     let v = sim.view();
     assert!(v.pad_forces.iter().all(|&f| f >= 0.0));
-    let fastened = Simulation::new(&smooth()).unwrap();
+    let fastened = Simulation::new(&smooth().validate().unwrap()).unwrap();
     assert!(fastened.view().pad_forces.iter().any(|&f| f < 0.0));
     let total: f64 = v.pad_forces.iter().sum();
     let expect = c.vehicle.static_wheel_load
@@ -415,7 +418,7 @@ fn a_rolling_wheel_gains_exactly_the_work_of_the_moving_contact() {
     c.simulation.time_step = 2e-6;
     c.contact.points = 1001;
     c.validate().unwrap();
-    let mut sim = Simulation::new(&c).unwrap();
+    let mut sim = Simulation::new(&c.validate().unwrap()).unwrap();
     let v = c.vehicle.speed();
     let drive_power = |sim: &Simulation| {
         let s = sim.view();
@@ -454,11 +457,11 @@ fn a_timoshenko_rail_is_a_little_softer_under_the_wheel() {
     // Shear adds compliance: the static deflection under the 100 kN wheel grows by the shear
     // share of a beam on an elastic foundation, a few per cent for R65 (κ = 0.4).
     use vtrack_core::config::BeamTheory;
-    let eb = Simulation::new(&smooth()).unwrap().view().rail_deflection();
+    let eb = Simulation::new(&smooth().validate().unwrap()).unwrap().view().rail_deflection();
     let mut c = smooth();
     c.rail.beam = BeamTheory::Timoshenko;
     c.validate().unwrap();
-    let t = Simulation::new(&c).unwrap().view().rail_deflection();
+    let t = Simulation::new(&c.validate().unwrap()).unwrap().view().rail_deflection();
     let more = t / eb - 1.0;
     assert!(
         more > 0.005 && more < 0.06,
@@ -479,7 +482,7 @@ fn clip_preload_keeps_the_rail_on_its_pads_until_the_uplift_exceeds_it() {
             clip_stiffness: 1e6,
         });
         c.validate().unwrap();
-        let sim = Simulation::new(&c).unwrap();
+        let sim = Simulation::new(&c.validate().unwrap()).unwrap();
         let m = &sim.model;
         let open = (0..m.sleepers.len())
             .filter(|&j| m.pad_only_force(j, &sim.u, &sim.v) <= 0.0)
@@ -500,14 +503,14 @@ fn ballast_shear_spreads_the_load_over_more_sleepers() {
     // Zhai's shear springs between ballast masses stiffen the subgrade and spread the wheel
     // load: the most loaded sleeper's ballast carries less, the static deflection is smaller.
     use vtrack_core::config::BallastShear;
-    let plain = Simulation::new(&smooth()).unwrap();
+    let plain = Simulation::new(&smooth().validate().unwrap()).unwrap();
     let mut c = smooth();
     c.track.ballast_shear = Some(BallastShear {
         stiffness: 7.84e7,
         damping: 8.0e4,
     });
     c.validate().unwrap();
-    let sheared = Simulation::new(&c).unwrap();
+    let sheared = Simulation::new(&c.validate().unwrap()).unwrap();
     assert_eq!(sheared.model.half_bandwidth, 2 * 14 + 4);
     let (a, b) = (plain.view(), sheared.view());
     // Deflections are negative (down): a stiffer track deflects less.
@@ -559,7 +562,7 @@ fn a_lumped_track_compresses_and_vibrates_as_the_two_mass_system() {
     let c = point_track(TrackModel::Lumped);
     let (m1, mt, kt) = (c.vehicle.m1, c.track.lumped.mass, c.track.lumped.stiffness);
     let p0 = c.vehicle.static_wheel_load;
-    let mut sim = Simulation::new(&c).unwrap();
+    let mut sim = Simulation::new(&c.validate().unwrap()).unwrap();
     // Static compression of the track spring: (P0 + m_t g) / k_t.
     let w = sim.view().rail_deflection();
     // The 1e14 N/m ties of the point track leave nanometres.
@@ -609,7 +612,7 @@ fn a_lumped_track_compresses_and_vibrates_as_the_two_mass_system() {
 #[test]
 fn a_rigid_track_does_not_move() {
     let c = point_track(vtrack_core::config::TrackModel::Rigid);
-    let sim = Simulation::new(&c).unwrap();
+    let sim = Simulation::new(&c.validate().unwrap()).unwrap();
     let v = sim.view();
     assert!(v.rail_deflection().abs() < 1e-8, "{}", v.rail_deflection());
     assert!((v.contact_force / c.vehicle.static_wheel_load - 1.0).abs() < 1e-9);
@@ -630,7 +633,7 @@ fn links_at_their_threshold_do_not_stall_newton() {
     c.simulation.duration = 0.07;
     c.contact.points = 401;
     c.validate().unwrap();
-    let s = vtrack_core::simulate(&c, None).unwrap().summary;
+    let s = common::simulate(&c, None).unwrap().summary;
     assert_eq!(s.contact_loss_count, 1);
     assert!(s.peak_contact_force_n > 2e5);
 }
@@ -653,7 +656,7 @@ fn a_winkler_rail_deflects_as_the_infinite_beam_on_an_elastic_foundation() {
     // Hetényi: under a point load P, w(x) = (Pβ/2k) e^{−β|x|} (cos β|x| + sin β|x|) with
     // β = (k/4EI)^{1/4}; the rail's own weight μg on a free rail sinks it uniformly by μg/k.
     let c = winkler_track();
-    let sim = Simulation::new(&c).unwrap();
+    let sim = Simulation::new(&c.validate().unwrap()).unwrap();
     let m = &sim.model;
     assert!(m.sleepers.is_empty());
     let k = c.track.winkler.stiffness;
@@ -661,7 +664,7 @@ fn a_winkler_rail_deflects_as_the_infinite_beam_on_an_elastic_foundation() {
     let beta = (k / (4.0 * ei)).powf(0.25);
     let p = c.vehicle.static_wheel_load;
     let w0 = p * beta / (2.0 * k);
-    let grav = m.track_settlement();
+    let grav = m.track_settlement().unwrap();
     let x0 = c.start_position();
     let mu_g = RailSection::R65.mass_per_length * c.simulation.gravity;
     for x in [2.0, x0, c.track_length() - 2.0] {
@@ -740,8 +743,8 @@ fn a_load_moving_on_a_winkler_rail_deflects_it_more_towards_the_critical_speed()
     let (k, ei, mu): (f64, f64, f64) = (1e7, 2.1e11 * 1e-6, 500.0);
     let v_cr = (4.0 * k * ei / (mu * mu)).powf(0.25);
     let static_w = {
-        let sim = Simulation::new(&c).unwrap();
-        let g = sim.model.track_settlement();
+        let sim = Simulation::new(&c.validate().unwrap()).unwrap();
+        let g = sim.model.track_settlement().unwrap();
         let x = c.start_position();
         sim.model.rail_deflection(&g, x).0 - sim.model.rail_deflection(&sim.u, x).0
     };
@@ -750,8 +753,8 @@ fn a_load_moving_on_a_winkler_rail_deflects_it_more_towards_the_critical_speed()
     for speed_kmh in [100.0, 200.0] {
         c.vehicle.speed_kmh = speed_kmh;
         c.validate().unwrap();
-        let mut sim = Simulation::new(&c).unwrap();
-        let grav = sim.model.track_settlement();
+        let mut sim = Simulation::new(&c.validate().unwrap()).unwrap();
+        let grav = sim.model.track_settlement().unwrap();
         let steps = (c.simulation.duration / c.simulation.time_step).round() as usize;
         let mut sum = 0.0;
         let mut count = 0;

@@ -2,7 +2,9 @@
 //! §10 says this model class reproduces them, at a test-friendly discretisation (Δt = 1e-5 s,
 //! NP = 401), and the convergence of the impact in Δt and NP.
 
-use vtrack_core::{presets, results::Summary, simulate, Config};
+mod common;
+use common::simulate;
+use vtrack_core::{presets, results::Summary, Config};
 
 fn reference(dt: f64, np: usize, duration: f64) -> Config {
     let mut c = presets::zygiene2015();

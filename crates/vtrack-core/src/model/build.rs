@@ -1,207 +1,108 @@
-//! Assembly of the Vehicle–Track system (MODEL.md §1–§3, §7): DOF numbering along the track,
-//! the constant mass, damping and stiffness bands, the gravity load, and the support links.
-//!
-//! Numbering: for each rail node in x order its deflection w and slope θ, followed, at a
-//! sleeper node, by sleeper, ballast, sub-ballast and soil; the vehicle DOFs come last
-//! (they couple to the rail only through the contact, which the solver condenses). The
-//! half-bandwidth is then 7 whatever the track length.
+//! The model builder: the one place where a validated configuration becomes physics objects
+//! (rail elements, supports, vehicle, treads, rail top, contact law, solver settings).
+//! Physics modules know nothing of the configuration.
 
-use crate::band::{BandLdlt, SymBand};
-use crate::config::TrackModel;
+use super::{add_vehicle, ContactSetup, Link, LinkKind, Model, RailWheel, SleeperDofs};
+use crate::band::SymBand;
 use crate::config::{
-    BeamTheory, Config, PadLaw, RailDefect, RailEnds, TreadAbscissa, TreadRepresentation,
-    WheelDefect,
+    BeamTheory, Config, ContactDamping, ContactModel, FrictionLaw, PadLaw, RailDefect, RailEnds,
+    TrackModel, TreadAbscissa, TreadRepresentation, Valid, VehicleModel, WheelDefect,
 };
-use crate::rail::{self, RailSection};
+use crate::contact::{ContactLaw, Friction, PatchLaw};
+use crate::rail;
+use crate::solver::{RunError, Simulation, SolverSettings};
 use crate::tread::{Defect, MeasuredTread, Representation, Tread};
 use crate::unevenness::{CosineDip, HermiteProfile, RailTop, RampStep};
-use crate::vehicle::VehicleLayout;
+use crate::vehicle::{Suspension, VehicleLayout, WheelSeat};
+use std::fmt;
 
 /// Stiffness of the ties of a point track, N/m.
 const POINT_TRACK_TIE: f64 = 1e14;
 
-/// Which physical connection a link is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LinkKind {
-    /// Rail pad at sleeper i (rail ↔ sleeper).
-    Pad(usize),
-    /// Rail clips of the fastening at sleeper i (rail ↔ sleeper).
-    Clip(usize),
-    /// Sleeper i on the ballast.
-    Ballast(usize),
-    /// Ballast ↔ sub-ballast, sub-ballast ↔ soil, soil ↔ base at sleeper i.
-    Subgrade(usize),
-    /// Rail ↔ roadbed at the middle of bay i.
-    Midspan(usize),
-    /// Vehicle suspension between masses (i, i+1).
-    Suspension(usize),
-    /// End condition holding a rail end at its settled level.
-    End,
+/// Why a valid configuration could not be built into a model (before the first step).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BuildError {
+    /// What was being built.
+    pub stage: &'static str,
+    pub detail: String,
+    /// The fields most likely responsible, and what to try.
+    pub hint: String,
 }
 
-/// A spring–dashpot whose compression is a linear function of up to three DOFs:
-/// u = Σ c_j q_j − offset; force k u + c u̇ (one-sided: max(0, ·) for u > 0, else 0).
-#[derive(Clone, Debug)]
-pub struct Link {
-    pub kind: LinkKind,
-    pub dofs: [usize; 3],
-    pub coef: [f64; 3],
-    pub len: usize,
-    pub stiffness: f64,
-    pub damping: f64,
-    pub offset: f64,
-    pub one_sided: bool,
-    /// Whether the link may be part of the banded matrix (false for long-range couplings).
-    pub banded: bool,
-}
-
-impl Link {
-    /// A two-sided spring–dashpot with compression Σ coef·q over `terms` (≤ 3 DOFs), no offset.
-    pub fn spring(kind: LinkKind, terms: &[(usize, f64)], stiffness: f64, damping: f64) -> Link {
-        let mut dofs = [0; 3];
-        let mut coef = [0.0; 3];
-        for (k, &(d, c)) in terms.iter().enumerate() {
-            dofs[k] = d;
-            coef[k] = c;
-        }
-        Link {
-            kind,
-            dofs,
-            coef,
-            len: terms.len(),
-            stiffness,
-            damping,
-            offset: 0.0,
-            one_sided: false,
-            banded: true,
-        }
-    }
-
-    #[inline]
-    pub fn compression(&self, q: &[f64]) -> f64 {
-        let mut s = -self.offset;
-        for j in 0..self.len {
-            s += self.coef[j] * q[self.dofs[j]];
-        }
-        s
-    }
-
-    #[inline]
-    pub fn rate(&self, v: &[f64]) -> f64 {
-        let mut s = 0.0;
-        for j in 0..self.len {
-            s += self.coef[j] * v[self.dofs[j]];
-        }
-        s
-    }
-
-    /// The force the link carries (compression positive).
-    #[inline]
-    pub fn force(&self, u: f64, du: f64) -> f64 {
-        let f = self.stiffness * u + self.damping * du;
-        if self.one_sided {
-            if u > 0.0 {
-                f.max(0.0)
-            } else {
-                0.0
-            }
-        } else {
-            f
-        }
-    }
-
-    pub(crate) fn assemble(&self, k: &mut SymBand, c: &mut SymBand, load: &mut [f64]) {
-        for a in 0..self.len {
-            load[self.dofs[a]] += self.stiffness * self.offset * self.coef[a];
-            for b in 0..self.len {
-                // Each unordered pair once: SymBand::add fills both triangles.
-                if a == b || self.dofs[a] < self.dofs[b] {
-                    let w = self.coef[a] * self.coef[b];
-                    k.add(self.dofs[a], self.dofs[b], self.stiffness * w);
-                    c.add(self.dofs[a], self.dofs[b], self.damping * w);
-                }
-            }
-        }
+impl fmt::Display for BuildError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "the model could not be built ({}), before the first step: {}. Hint: {}",
+            self.stage, self.detail, self.hint
+        )
     }
 }
 
-/// DOF numbers of one sleeper's support chain.
-#[derive(Clone, Copy, Debug)]
-pub struct SleeperDofs {
-    pub sleeper: usize,
-    pub ballast: usize,
-    pub subballast: usize,
-    pub soil: usize,
+impl std::error::Error for BuildError {}
+
+impl Simulation {
+    /// Builds the model of a validated configuration and finds its static equilibrium
+    /// (MODEL.md §0).
+    pub fn new(cfg: &Valid) -> Result<Simulation, RunError> {
+        let model = Model::build(cfg)?;
+        Simulation::from_model(model, solver_settings(cfg))
+    }
 }
 
-/// The assembled model: everything that does not change during a run.
-#[derive(Clone, Debug)]
-pub struct Model {
-    pub n: usize,
-    pub half_bandwidth: usize,
-    pub element_length: f64,
-    /// Timoshenko shear parameter φ of the rail elements (0: Euler–Bernoulli).
-    pub shear_parameter: f64,
-    pub elements_per_bay: usize,
-    pub sleeper_spacing: f64,
-    /// Deflection and slope DOF of each rail node.
-    pub rail_w: Vec<usize>,
-    pub rail_theta: Vec<usize>,
-    pub sleepers: Vec<SleeperDofs>,
-    /// x of each sleeper.
-    pub sleeper_x: Vec<f64>,
-    /// Global DOF of each vehicle DOF (local numbering of `vehicle`).
-    pub vehicle_dofs: Vec<usize>,
-    pub vehicle: VehicleLayout,
-    /// The wheels on this rail, leading first.
-    pub wheels: Vec<RailWheel>,
-    pub mass: SymBand,
-    /// Damping and stiffness of everything except the one-sided links.
-    pub damping: SymBand,
-    pub stiffness: SymBand,
-    /// Constant load: gravity, offsets of two-sided links, imperfection load −K_G q0.
-    pub load: Vec<f64>,
-    /// Vector of nodal initial deformation q0 (w0, w0') on the rail DOFs.
-    pub initial_shape: Vec<f64>,
-    /// One-sided links (handled by the solver's active set) ...
-    pub one_sided: Vec<Link>,
-    /// ... and the two-sided ones (already in `stiffness`/`damping`), kept for force outputs.
-    pub two_sided: Vec<Link>,
-    /// For each sleeper: the pad link and the sleeper–ballast link, as (one_sided?, index).
-    pub pad_link: Vec<(bool, usize)>,
-    pub ballast_link: Vec<(bool, usize)>,
-    /// Index in `two_sided` of each sleeper's clip link, and the toe load, with a fastening.
-    pub clip_link: Vec<Option<usize>>,
-    pub clip_preload: f64,
-    pub section: RailSection,
-    pub axial_force: f64,
-    pub gravity: f64,
-    /// Rail-top geometry for the contact: unevenness plus the initial deformation w0.
-    pub rail_top: RailTop,
-    pub initial_deformation: Option<HermiteProfile>,
-    pub speed: f64,
-    pub angular_velocity: f64,
-    /// Position of the leading wheel at t = 0.
-    pub start_position: f64,
-    /// Static load of each wheel, N.
-    pub static_wheel_load: f64,
-    pub track_length: f64,
+/// Time step and Newton controls of the configuration.
+pub fn solver_settings(cfg: &Config) -> SolverSettings {
+    SolverSettings {
+        time_step: cfg.simulation.time_step,
+        newton_tolerance: cfg.simulation.newton_tolerance,
+        max_newton_iterations: cfg.simulation.max_newton_iterations as usize,
+    }
 }
 
-/// A wheel rolling on the rail: its contact-mass DOF, its distance behind the leading wheel and
-/// its tread.
-#[derive(Clone, Debug)]
-pub struct RailWheel {
-    pub dof: usize,
-    pub offset: f64,
-    pub tread: Tread,
+/// The contact law, window and friction of the configuration (MODEL.md §6).
+fn contact_setup(cfg: &Config) -> (ContactSetup, Friction) {
+    let e = cfg.contact.restitution;
+    let law = ContactLaw {
+        model: match cfg.contact.model {
+            ContactModel::Winkler => PatchLaw::Winkler,
+            ContactModel::SeedLiteral => PatchLaw::SeedLiteral,
+            ContactModel::HertzTrajectory => PatchLaw::HertzTrajectory,
+            ContactModel::HertzProfile => PatchLaw::HertzProfile,
+        },
+        hertz: cfg.hertz_constant(),
+        damping_factor: match cfg.contact.damping {
+            ContactDamping::None => 0.0,
+            ContactDamping::LankaraniNikravesh => ContactLaw::lankarani_nikravesh(e),
+            ContactDamping::HuntCrossley => ContactLaw::hunt_crossley(e),
+        },
+        min_approach_velocity: cfg.contact.min_approach_velocity,
+        static_approach_velocity: cfg.contact.static_approach_velocity,
+    };
+    let friction = match cfg.contact.friction_law {
+        FrictionLaw::Coulomb => Friction::Coulomb {
+            mu: cfg.contact.friction_coefficient,
+            v_reg: cfg.contact.slip_regularisation,
+        },
+        FrictionLaw::Kalker => Friction::Kalker {
+            mu: cfg.contact.friction_coefficient,
+            creep_coefficient: cfg.contact.creep_coefficient,
+        },
+    };
+    let setup = ContactSetup {
+        law,
+        nominal_radius: cfg.wheel.nominal_radius,
+        window_length: cfg.window_length(),
+        points: cfg.contact.points,
+    };
+    (setup, friction)
 }
 
 impl Model {
     /// Builds the model of a validated configuration.
-    pub fn build(cfg: &Config) -> Model {
+    pub fn build(cfg: &Valid) -> Result<Model, BuildError> {
+        let cfg = cfg.config();
         if matches!(cfg.track.model, TrackModel::Rigid | TrackModel::Lumped) {
-            return Self::build_point_track(cfg);
+            return Ok(Self::build_point_track(cfg));
         }
         let t = &cfg.track;
         let sec = cfg.rail.section();
@@ -233,7 +134,8 @@ impl Model {
                 next += 4;
             }
         }
-        let layout = VehicleLayout::from_config(cfg);
+        let layout = vehicle_layout(cfg);
+        let (contact, friction) = contact_setup(cfg);
         let vehicle_dofs: Vec<usize> = (next..next + layout.dofs()).collect();
         let n = next + layout.dofs();
         // w_i .. θ_{i+1} across a sleeper block; ballast shear couples ballast masses a whole
@@ -527,11 +429,13 @@ impl Model {
             angular_velocity: cfg.vehicle.speed() / cfg.wheel.nominal_radius,
             start_position: cfg.start_position(),
             track_length: cfg.track_length(),
+            contact,
+            friction,
         };
         if cfg.rail.ends != RailEnds::Free {
-            model.hold_ends(cfg.rail.ends == RailEnds::Clamped);
+            model.hold_ends(cfg.rail.ends == RailEnds::Clamped)?;
         }
-        model
+        Ok(model)
     }
 
     /// A track that is one point under the wheel (MODEL.md §3, benchmark papers): a single
@@ -540,7 +444,8 @@ impl Model {
     /// (N1 + N3 = 1). `rigid`: that DOF is held at zero; `lumped`: it is a mass on a spring and
     /// damper to ground. Stiff ties (1e14 N/m) leave nanometres under the largest impacts.
     fn build_point_track(cfg: &Config) -> Model {
-        let layout = VehicleLayout::from_config(cfg);
+        let layout = vehicle_layout(cfg);
+        let (contact, friction) = contact_setup(cfg);
         let vehicle_dofs: Vec<usize> = (4..4 + layout.dofs()).collect();
         let n = 4 + layout.dofs();
         let hb = 7;
@@ -615,148 +520,13 @@ impl Model {
             angular_velocity: cfg.vehicle.speed() / cfg.wheel.nominal_radius,
             start_position: cfg.start_position(),
             track_length: cfg.track_length(),
+            contact,
+            friction,
         }
     }
 
-    /// Pins (or clamps) the rail ends at the level the track settles to under its own weight:
-    /// stiff springs whose rest position is that level (pinning at the unloaded level would
-    /// lift the rail off the end pads).
-    fn hold_ends(&mut self, clamp: bool) {
-        let settled = self.track_settlement();
-        let k_end = 1e4 * self.section.bending_stiffness() / self.element_length.powi(3);
-        let last = self.rail_w.len() - 1;
-        let mut dofs = vec![self.rail_w[0], self.rail_w[last]];
-        if clamp {
-            dofs.push(self.rail_theta[0]);
-            dofs.push(self.rail_theta[last]);
-        }
-        for d in dofs {
-            let mut l = Link::spring(LinkKind::End, &[(d, -1.0)], k_end, 0.0);
-            l.offset = -settled[d];
-            l.assemble(&mut self.stiffness, &mut self.damping, &mut self.load);
-            self.two_sided.push(l);
-        }
-    }
-
-    /// Static displacement of the track alone under gravity (no wheel), every one-sided link
-    /// closed (used for the end conditions; gravity closes the default zero gaps).
-    pub fn track_settlement(&self) -> Vec<f64> {
-        let mut k = self.stiffness.clone();
-        for l in self.one_sided.iter().filter(|l| l.banded) {
-            let mut c = SymBand::zeros(self.n, self.half_bandwidth);
-            let mut scratch = vec![0.0; self.n];
-            l.assemble(&mut k, &mut c, &mut scratch);
-        }
-        let mut f = self.load.clone();
-        for l in self.one_sided.iter().filter(|l| l.banded) {
-            for a in 0..l.len {
-                f[l.dofs[a]] += l.stiffness * l.offset * l.coef[a];
-            }
-        }
-        for &d in &self.vehicle_dofs {
-            let kd = k.get(d, d);
-            k.add(d, d, 1.0 - kd);
-            for &e in &self.vehicle_dofs {
-                if e != d && d.abs_diff(e) <= self.half_bandwidth && d < e {
-                    let v = k.get(d, e);
-                    k.add(d, e, -v);
-                }
-            }
-            f[d] = 0.0;
-        }
-        let fac = BandLdlt::factor(&k).expect("track stiffness is positive definite");
-        fac.solve_in_place(&mut f);
-        f
-    }
-
-    pub fn rail_nodes(&self) -> usize {
-        self.rail_w.len()
-    }
-
-    pub fn elements(&self) -> usize {
-        self.rail_w.len() - 1
-    }
-
-    /// Rail deflection (elastic, without w0) and slope at x from the nodal vector q.
-    pub fn rail_deflection(&self, q: &[f64], x: f64) -> (f64, f64) {
-        let le = self.element_length;
-        let e = ((x / le).floor().max(0.0) as usize).min(self.elements() - 1);
-        let xi = (x - e as f64 * le) / le;
-        let (nn, dn) = rail::timoshenko_n_dn(xi, le, 1.0 / le, self.shear_parameter);
-        let d = [
-            self.rail_w[e],
-            self.rail_theta[e],
-            self.rail_w[e + 1],
-            self.rail_theta[e + 1],
-        ];
-        let mut w = 0.0;
-        let mut s = 0.0;
-        for j in 0..4 {
-            w += nn[j] * q[d[j]];
-            s += dn[j] * q[d[j]];
-        }
-        (w, s)
-    }
-
-    /// Force from the rail into sleeper j through its rail seat (compression positive): the
-    /// pad force, less the clips' pull (toe load and clip spring) where there is a fastening.
-    pub fn pad_force(&self, j: usize, u: &[f64], v: &[f64]) -> f64 {
-        let mut f = self.pad_only_force(j, u, v);
-        if let Some(i) = self.clip_link[j] {
-            let l = &self.two_sided[i];
-            f += l.force(l.compression(u), l.rate(v)) - self.clip_preload;
-        }
-        f
-    }
-
-    /// Force in the pad of sleeper j alone (zero when the rail has lifted off it).
-    pub fn pad_only_force(&self, j: usize, u: &[f64], v: &[f64]) -> f64 {
-        let (one, i) = self.pad_link[j];
-        let l = if one {
-            &self.one_sided[i]
-        } else {
-            &self.two_sided[i]
-        };
-        l.force(l.compression(u), l.rate(v))
-    }
-
-    /// Force from sleeper j into the ballast.
-    pub fn ballast_force(&self, j: usize, u: &[f64], v: &[f64]) -> f64 {
-        let (one, i) = self.ballast_link[j];
-        let l = if one {
-            &self.one_sided[i]
-        } else {
-            &self.two_sided[i]
-        };
-        l.force(l.compression(u), l.rate(v))
-    }
 }
 
-/// Adds the vehicle's masses, constant loads and suspensions (MODEL.md §1).
-fn add_vehicle(
-    layout: &VehicleLayout,
-    vehicle_dofs: &[usize],
-    mass: &mut SymBand,
-    load: &mut [f64],
-    two_sided: &mut Vec<Link>,
-) {
-    for (i, &m) in layout.inertia.iter().enumerate() {
-        mass.add(vehicle_dofs[i], vehicle_dofs[i], m);
-        load[vehicle_dofs[i]] += layout.load[i];
-    }
-    for (i, sp) in layout.suspensions.iter().enumerate() {
-        let mut terms = [(0, 0.0); 3];
-        for (k, (&d, &c)) in sp.dofs.iter().zip(&sp.coef).enumerate() {
-            terms[k] = (vehicle_dofs[d], c);
-        }
-        two_sided.push(Link::spring(
-            LinkKind::Suspension(i),
-            &terms[..sp.dofs.len()],
-            sp.stiffness,
-            sp.damping,
-        ));
-    }
-}
 
 /// The wheels with their treads (the trailing wheel of a bogie has its own defects).
 fn rail_wheels(cfg: &Config, layout: &VehicleLayout, vehicle_dofs: &[usize]) -> Vec<RailWheel> {
@@ -908,4 +678,117 @@ fn build_tread(cfg: &Config, list: &[WheelDefect]) -> Tread {
         },
     };
     Tread::new(w.nominal_radius, defects, repr)
+}
+
+/// The vehicle of the configuration in local DOFs (MODEL.md §1; see [`crate::vehicle`]).
+fn vehicle_layout(cfg: &Config) -> VehicleLayout {
+    let v = &cfg.vehicle;
+    let g = cfg.simulation.gravity;
+    match v.model {
+        VehicleModel::FourMass => {
+            let m = [v.m1, v.m2, v.m3, cfg.m4()];
+            VehicleLayout {
+                inertia: m.to_vec(),
+                load: m.iter().map(|mi| -mi * g).collect(),
+                suspensions: [(v.k12, v.c12), (v.k23, v.c23), (v.k34, v.c34)]
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &(k, c))| Suspension {
+                        dofs: vec![i, i + 1],
+                        coef: vec![1.0, -1.0],
+                        stiffness: k,
+                        damping: c,
+                    })
+                    .collect(),
+                wheels: vec![WheelSeat {
+                    dof: 0,
+                    offset: 0.0,
+                }],
+                reported: [Some(0), Some(1), Some(2), Some(3)],
+                names: vec!["m1", "m2", "m3", "m4"],
+            }
+        }
+        VehicleModel::SingleMass => VehicleLayout {
+            inertia: vec![v.m1],
+            load: vec![-v.static_wheel_load],
+            suspensions: Vec::new(),
+            wheels: vec![WheelSeat {
+                dof: 0,
+                offset: 0.0,
+            }],
+            reported: [Some(0), None, None, None],
+            names: vec!["m1"],
+        },
+        VehicleModel::Bogie => {
+            // DOFs: 0 m1 leading, 1 m2 leading, 2 m1 trailing, 3 m2 trailing, 4 bogie bounce,
+            // 5 bogie pitch (nose up +), 6 car body share.
+            let half = 0.5 * v.wheelbase;
+            let (mb, mc) = (2.0 * v.m3, 2.0 * cfg.m4());
+            let inertia = vec![v.m1, v.m2, v.m1, v.m2, mb, v.bogie_pitch_inertia, mc];
+            let mut load: Vec<f64> = inertia.iter().map(|mi| -mi * g).collect();
+            load[5] = 0.0;
+            let s = |dofs: Vec<usize>, coef: Vec<f64>, k: f64, c: f64| Suspension {
+                dofs,
+                coef,
+                stiffness: k,
+                damping: c,
+            };
+            VehicleLayout {
+                inertia,
+                load,
+                suspensions: vec![
+                    s(vec![0, 1], vec![1.0, -1.0], v.k12, v.c12),
+                    s(vec![2, 3], vec![1.0, -1.0], v.k12, v.c12),
+                    // Primary suspension under the bogie points at ±b/2: z_B + e φ_B.
+                    s(vec![1, 4, 5], vec![1.0, -1.0, -half], v.k23, v.c23),
+                    s(vec![3, 4, 5], vec![1.0, -1.0, half], v.k23, v.c23),
+                    s(vec![4, 6], vec![1.0, -1.0], 2.0 * v.k34, 2.0 * v.c34),
+                ],
+                wheels: vec![
+                    WheelSeat {
+                        dof: 0,
+                        offset: 0.0,
+                    },
+                    WheelSeat {
+                        dof: 2,
+                        offset: -v.wheelbase,
+                    },
+                ],
+                reported: [Some(0), Some(1), Some(4), Some(6)],
+                names: vec![
+                    "m1 leading",
+                    "m2 leading",
+                    "m1 trailing",
+                    "m2 trailing",
+                    "bogie",
+                    "bogie pitch",
+                    "car body",
+                ],
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+
+    #[test]
+    fn every_vehicle_puts_its_static_load_on_each_wheel() {
+        for model in [
+            VehicleModel::FourMass,
+            VehicleModel::SingleMass,
+            VehicleModel::Bogie,
+        ] {
+            let mut c = Config::default();
+            c.vehicle.model = model;
+            let l = vehicle_layout(&c);
+            let per_wheel = l.weight() / l.wheels.len() as f64;
+            assert!(
+                (per_wheel / c.vehicle.static_wheel_load - 1.0).abs() < 1e-12,
+                "{model:?}"
+            );
+        }
+    }
 }
