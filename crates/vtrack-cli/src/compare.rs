@@ -3,13 +3,13 @@
 //! force (whole run and impact window) and of the wheel acceleration — and their summaries side
 //! by side (printed, `summary.csv`, and a self-contained `compare.html`).
 
-use crate::output::{read_run, write_atomic};
 use crate::plot::esc;
 use crate::plot::Figure;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use vtrack_core::results::{RunResults, Summary};
 use vtrack_core::spectrum::Spectrum;
+use vtrack_io::run_dir::{read_run, write_atomic};
 
 /// Half-width of the impact overlay, s (as the single-run zoom).
 const ZOOM: f64 = 0.005;
@@ -42,7 +42,7 @@ pub fn load(dirs: &[PathBuf], labels: Option<&str>) -> Result<Vec<Run>, String> 
     }
     let mut runs = Vec::new();
     for (i, d) in dirs.iter().enumerate() {
-        let (results, _) = read_run(d)?;
+        let (results, _) = read_run(d).map_err(|e| e.to_string())?;
         let mut label = given.get(i).cloned().unwrap_or_else(|| folder_name(d));
         if given.is_empty() && runs.iter().any(|r: &Run| r.label == label) {
             label = format!("{label} ({})", i + 1);
@@ -288,9 +288,10 @@ pub fn run(dirs: &[PathBuf], labels: Option<&str>, out: &Path) -> Result<String,
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let figs = figures(&runs);
     for (stem, f) in &figs {
-        crate::output::write_figure(out, stem, f)?;
+        crate::output::write_figure(out, stem, f).map_err(|e| e.to_string())?;
     }
-    write_atomic(out, "summary.csv", summary_csv(&runs).as_bytes())?;
-    write_atomic(out, "compare.html", html(&runs, &figs, dirs).as_bytes())?;
+    write_atomic(out, "summary.csv", summary_csv(&runs).as_bytes()).map_err(|e| e.to_string())?;
+    write_atomic(out, "compare.html", html(&runs, &figs, dirs).as_bytes())
+        .map_err(|e| e.to_string())?;
     Ok(summary_text(&runs))
 }

@@ -7,9 +7,7 @@ mod plot;
 mod png;
 mod progress;
 mod report;
-mod settings;
 mod spectra;
-mod table;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -17,8 +15,11 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use vtrack_core::presets::PRESETS;
-use vtrack_core::results::{ResultsCollector, RunResults};
-use vtrack_core::{step_count, Simulation};
+use vtrack_core::results::RunResults;
+use vtrack_core::{simulate, step_count, RunError, RunOptions};
+use vtrack_io::load::{commented_toml, load};
+use vtrack_io::run_dir::{self, TableFormat};
+use vtrack_io::{Error, Source};
 
 /// Exit codes: 0 done, 1 usage or file error, 2 invalid configuration, 3 run diverged,
 /// 130 interrupted (partial results written, summary.completed = false).
@@ -41,6 +42,14 @@ struct Cli {
     command: Option<Command>,
 }
 
+/// `--format` as clap lists it (`vtrack_io::run_dir::TableFormat` without the clap dependency).
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum FormatArg {
+    Csv,
+    Parquet,
+    Both,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a simulation and write its results.
@@ -61,7 +70,7 @@ enum Command {
         quiet: bool,
         /// File format of the time series and pad forces.
         #[arg(long, value_enum, default_value = "csv")]
-        format: output::TableFormat,
+        format: FormatArg,
     },
     /// Spectrum of one channel of a finished run over a time window (amplitude, or Welch PSD).
     Spectrum {
@@ -130,7 +139,7 @@ fn main() -> ExitCode {
         out: PathBuf::from("vtrack-out"),
         sets: Vec::new(),
         quiet: false,
-        format: output::TableFormat::Csv,
+        format: FormatArg::Csv,
     }) {
         Command::Presets => {
             for p in PRESETS {
@@ -138,12 +147,12 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
-        Command::Config { preset, sets } => match settings::load(None, Some(&preset), &sets) {
+        Command::Config { preset, sets } => match load(Source::Preset(&preset), &sets) {
             Ok(l) => {
-                print!("{}", settings::commented_toml(&l.config, &preset));
+                print!("{}", commented_toml(&l.config, &preset));
                 ExitCode::SUCCESS
             }
-            Err(e) => fail(EXIT_CONFIG, &e),
+            Err(e) => fail_io(&e),
         },
         Command::Run {
             config,
@@ -242,28 +251,45 @@ fn fail(code: u8, msg: &str) -> ExitCode {
     ExitCode::from(code)
 }
 
+/// Exit code of a file or configuration error.
+fn fail_io(e: &Error) -> ExitCode {
+    let code = match e {
+        Error::Syntax { .. } | Error::Csv { .. } | Error::Config(_) => EXIT_CONFIG,
+        Error::Usage(_)
+        | Error::Read { .. }
+        | Error::Write { .. }
+        | Error::Format { .. }
+        | Error::NotARun { .. } => EXIT_USAGE,
+    };
+    fail(code, &e.to_string())
+}
+
 fn run(
     config: Option<PathBuf>,
     preset: Option<String>,
     out: PathBuf,
     sets: Vec<String>,
     quiet: bool,
-    format: output::TableFormat,
+    format: FormatArg,
 ) -> ExitCode {
-    let loaded = match settings::load(config.as_deref(), preset.as_deref(), &sets) {
+    let format = match format {
+        FormatArg::Csv => TableFormat::Csv,
+        FormatArg::Parquet => TableFormat::Parquet,
+        FormatArg::Both => TableFormat::Both,
+    };
+    let loaded = match Source::from_args(config.as_deref(), preset.as_deref())
+        .and_then(|source| load(source, &sets))
+    {
         Ok(l) => l,
-        Err(e) => {
-            let code = if e.starts_with("cannot read") || e.contains("not both") {
-                EXIT_USAGE
-            } else {
-                EXIT_CONFIG
-            };
-            return fail(code, &e);
-        }
+        Err(e) => return fail_io(&e),
     };
     let cfg = loaded.config;
     for w in cfg.warnings() {
         eprintln!("vtrack: warning: {w}");
+    }
+    // The output folder is checked before the run spends its time.
+    if let Err(e) = run_dir::prepare(&out) {
+        return fail_io(&e);
     }
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -271,15 +297,9 @@ fn run(
         // A second Ctrl-C while results are written is ignored: the writes are atomic anyway.
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
-    let t0 = std::time::Instant::now();
-    let mut sim = match Simulation::new(&cfg) {
-        Ok(s) => s,
-        Err(e) => return fail(EXIT_DIVERGED, &e.to_string()),
-    };
     if !quiet {
         eprintln!(
-            "vtrack: {} DOFs, {} steps of {:.1e} s, {} contact points, wheel {:.3} -> {:.3} m on a {:.2} m rail",
-            sim.model.n,
+            "vtrack: {} steps of {:.1e} s, {} contact points, wheel {:.3} -> {:.3} m on a {:.2} m rail",
             step_count(&cfg),
             cfg.simulation.time_step,
             cfg.contact.points,
@@ -288,27 +308,32 @@ fn run(
             cfg.track_length()
         );
     }
-    let steps = step_count(&cfg);
-    let collector = ResultsCollector::new(&cfg, &sim.model, loaded.preset.as_deref());
-    let prog = progress::Progress::new(steps, cfg.simulation.duration, stop.clone());
-    let mut obs = (collector, prog);
-    let outcome = sim.run(steps, &mut obs);
-    obs.1.finish();
-    let wall = t0.elapsed().as_secs_f64();
-    let done = match outcome {
-        Ok(n) => n,
+    let options = RunOptions {
+        stop: Some(stop.clone()),
+        label: loaded.preset.clone(),
+        ..RunOptions::default()
+    };
+    let mut progress = progress::Progress::new(step_count(&cfg), cfg.simulation.duration, quiet);
+    let results = match simulate(&cfg, &options, &mut progress) {
+        Ok(r) => r,
         Err(e) => {
+            let code = match e {
+                RunError::Build(_) => EXIT_CONFIG,
+                _ => EXIT_DIVERGED,
+            };
             return fail(
-                EXIT_DIVERGED,
+                code,
                 &format!("{e}\nno output was written to {}", out.display()),
             );
         }
     };
-    let completed = done == steps;
-    let results = obs.0.finish(sim.stats(), wall, completed);
-    let toml_text = settings::commented_toml(&cfg, loaded.preset.as_deref().unwrap_or("from file"));
-    if let Err(e) = output::write_all(&out, &results, &toml_text, format) {
-        return fail(EXIT_USAGE, &e);
+    let completed = results.summary.completed;
+    let toml_text = commented_toml(&cfg, loaded.preset.as_deref().unwrap_or("from file"));
+    let written = run_dir::begin(&out)
+        .and_then(|_| output::draw(&out, &results, &toml_text))
+        .and_then(|_| run_dir::write_results(&out, &results, &toml_text, format));
+    if let Err(e) = written {
+        return fail_io(&e);
     }
     if !quiet {
         print_table(&results, &out);
@@ -318,7 +343,7 @@ fn run(
     } else {
         eprintln!(
             "vtrack: interrupted at t = {:.5} s; partial results in {}",
-            sim.time(),
+            results.summary.duration_s,
             out.display()
         );
         ExitCode::from(EXIT_INTERRUPTED)
@@ -326,16 +351,16 @@ fn run(
 }
 
 fn redraw(dir: &std::path::Path) -> ExitCode {
-    let (r, config) = match output::read_run(dir) {
+    let (r, config) = match run_dir::read_run(dir) {
         Ok(x) => x,
-        Err(e) => return fail(EXIT_USAGE, &e),
+        Err(e) => return fail_io(&e),
     };
     match output::draw(dir, &r, &config) {
         Ok(names) => {
             println!("vtrack: redrew {} files in {}", names.len(), dir.display());
             ExitCode::SUCCESS
         }
-        Err(e) => fail(EXIT_USAGE, &e),
+        Err(e) => fail_io(&e),
     }
 }
 

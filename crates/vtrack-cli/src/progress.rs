@@ -1,47 +1,48 @@
-//! Progress of a run on the terminal and clean stopping on Ctrl-C.
+//! Progress of a run on the terminal (the stop flag is the run entry's, `RunOptions::stop`).
 
 use std::io::{IsTerminal, Write};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::{Duration, Instant};
-use vtrack_core::{Flow, Observer, Step};
+use vtrack_core::{Flow, Observer, RunEnd, RunStart, Step};
 
-/// Observer drawing a progress bar on stderr (only on a terminal) and stopping the run when
-/// the interrupt flag is raised.
+/// Observer drawing a progress bar on stderr (only on a terminal, and not when quiet).
 pub struct Progress {
     total_steps: usize,
     duration: f64,
     start: Instant,
     last: Instant,
     tty: bool,
-    stop: Arc<AtomicBool>,
+    quiet: bool,
 }
 
 impl Progress {
-    pub fn new(total_steps: usize, duration: f64, stop: Arc<AtomicBool>) -> Self {
+    pub fn new(total_steps: usize, duration: f64, quiet: bool) -> Self {
         let now = Instant::now();
         Self {
             total_steps,
             duration,
             start: now,
             last: now,
-            tty: std::io::stderr().is_terminal(),
-            stop,
-        }
-    }
-
-    pub fn finish(&self) {
-        if self.tty {
-            eprint!("\r\x1b[2K");
+            tty: std::io::stderr().is_terminal() && !quiet,
+            quiet,
         }
     }
 }
 
 impl Observer for Progress {
-    fn observe(&mut self, s: &Step<'_>) -> Flow {
-        if self.stop.load(Ordering::Relaxed) {
-            return Flow::Stop;
+    fn start(&mut self, run: &RunStart<'_>) {
+        if !self.quiet {
+            eprintln!("vtrack: {} DOFs, static equilibrium found", run.model.n);
         }
+        self.start = Instant::now();
+    }
+
+    fn finish(&mut self, _end: RunEnd) {
+        if self.tty {
+            eprint!("\r\x1b[2K");
+        }
+    }
+
+    fn observe(&mut self, s: &Step<'_>) -> Flow {
         if self.tty && s.index.is_multiple_of(256) {
             let now = Instant::now();
             if now - self.last >= Duration::from_millis(200) {

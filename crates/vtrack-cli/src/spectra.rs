@@ -4,12 +4,12 @@
 //! and, on request, a Welch power spectral density. Writes a table and a plot into
 //! `DIR/spectra/` and prints the largest peaks.
 
-use crate::output::{read_table, write_atomic};
 use crate::plot::Figure;
-use crate::table::{num, Table};
 use std::fmt::Write as _;
 use std::path::Path;
 use vtrack_core::spectrum::{welch_psd, windowed_amplitude_spectrum, Window};
+use vtrack_io::run_dir::{read_table, write_atomic, SPECTRUM_TABLE_MAX_HZ};
+use vtrack_io::table::{num, Table};
 
 /// A data window, as chosen on the command line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -93,7 +93,7 @@ pub struct Analysis {
 /// The channel's samples and time step: from the time series, or `sleeper_J_n` from the pad
 /// forces. Sampling must be uniform.
 fn channel(dir: &Path, name: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
-    let ts = read_table(dir, "timeseries")?;
+    let ts = read_table(dir, "timeseries").map_err(|e| e.to_string())?;
     let table = if ts.column(name).is_some() {
         ts
     } else {
@@ -287,7 +287,7 @@ pub fn run(dir: &Path, q: &Request) -> Result<String, String> {
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     // Only up to the frequency the model resolves; the full table would be mostly noise.
     let keep: Vec<usize> = (0..an.table.rows())
-        .filter(|&i| an.table.columns[0][i] <= crate::output::SPECTRUM_TABLE_MAX_HZ)
+        .filter(|&i| an.table.columns[0][i] <= SPECTRUM_TABLE_MAX_HZ)
         .collect();
     let table = Table {
         names: an.table.names.clone(),
@@ -302,8 +302,9 @@ pub fn run(dir: &Path, q: &Request) -> Result<String, String> {
         &out,
         &format!("{}.csv", an.file_stem),
         table.to_csv().as_bytes(),
-    )?;
-    crate::output::write_figure(&out, &an.file_stem, &an.figure)?;
+    )
+    .map_err(|e| e.to_string())?;
+    crate::output::write_figure(&out, &an.file_stem, &an.figure).map_err(|e| e.to_string())?;
     let (unit, _, _) = channel_unit(&q.channel);
     let mut s = String::new();
     let _ = writeln!(

@@ -35,7 +35,13 @@ fn main() {
             c.simulation.duration = PI * c.wheel.nominal_radius / c.vehicle.speed() + 0.015;
             c.simulation.output_interval = 1e-4;
             c.validate().expect("valid");
-            let s = simulate(&c.validate().expect("valid"), &RunOptions::default(), &mut Silent).expect("run").summary;
+            let s = simulate(
+                &c.validate().expect("valid"),
+                &RunOptions::default(),
+                &mut Silent,
+            )
+            .expect("run")
+            .summary;
             print!("{:>12.1}", s.peak_contact_force_n / 1e3);
         }
         println!();

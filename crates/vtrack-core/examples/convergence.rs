@@ -25,7 +25,9 @@ fn main() {
                 ..RunOptions::default()
             },
             &mut Silent,
-        ).expect("run").summary;
+        )
+        .expect("run")
+        .summary;
         let mean = s.contact_losses.iter().map(|l| l.duration_s).sum::<f64>()
             / s.contact_loss_count.max(1) as f64;
         println!(

@@ -152,6 +152,10 @@ fn mul2_generic(a: &SymBand, x: &[f64], b: &SymBand, z: &[f64], y: &mut [f64]) {
 }
 
 /// [`mul2_fixed`] compiled for AVX2 and FMA (4-wide fused multiply–adds), chosen at run time.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA (checked by the caller with
+/// `is_x86_feature_detected!`). The body is safe code: bounds are checked by slicing.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn mul2_fixed_avx2<const W: usize>(
@@ -292,46 +296,56 @@ impl PairBand {
 
 /// AVX2/FMA row kernel (explicit: the auto-vectoriser prefers the row loop with strided
 /// gathers, which is slower than scalar code).
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA, `p.w == W` with W a multiple of 16, `p.data` must hold
+/// `p.n * W` entries and `xz` at least `2 (p.n − 1) + W` (`PairBand::input_len`): the caller
+/// asserts the last, the band's constructor guarantees the others (debug-asserted here).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn pair_mul_avx2<const W: usize>(p: &PairBand, xz: &[f64], y: &mut [f64]) {
     use std::arch::x86_64::*;
-    debug_assert!(W.is_multiple_of(16));
+    debug_assert!(W.is_multiple_of(16) && p.w == W);
     let n = p.n;
+    debug_assert!(p.data.len() >= n * W);
+    debug_assert!(n == 0 || xz.len() >= 2 * (n - 1) + W);
     let data = p.data.as_ptr();
     let v = xz.as_ptr();
     for (i, yi) in y.iter_mut().enumerate().take(n) {
-        // SAFETY: row i spans data[i*W .. (i+1)*W] and reads xz[2i .. 2i+W], inside
-        // input_len() = 2(n + 2b) + W (asserted by the caller).
-        let r = data.add(i * W);
-        let x = v.add(2 * i);
-        let mut a0 = _mm256_setzero_pd();
-        let mut a1 = _mm256_setzero_pd();
-        let mut a2 = _mm256_setzero_pd();
-        let mut a3 = _mm256_setzero_pd();
-        let mut k = 0;
-        while k < W {
-            a0 = _mm256_fmadd_pd(_mm256_loadu_pd(r.add(k)), _mm256_loadu_pd(x.add(k)), a0);
-            a1 = _mm256_fmadd_pd(
-                _mm256_loadu_pd(r.add(k + 4)),
-                _mm256_loadu_pd(x.add(k + 4)),
-                a1,
-            );
-            a2 = _mm256_fmadd_pd(
-                _mm256_loadu_pd(r.add(k + 8)),
-                _mm256_loadu_pd(x.add(k + 8)),
-                a2,
-            );
-            a3 = _mm256_fmadd_pd(
-                _mm256_loadu_pd(r.add(k + 12)),
-                _mm256_loadu_pd(x.add(k + 12)),
-                a3,
-            );
-            k += 16;
+        // SAFETY: row i spans data[i*W .. (i+1)*W] and reads xz[2i .. 2i+W], inside the
+        // lengths stated (and debug-asserted) above; the loads are unaligned loads of
+        // initialised f64s, and the CPU features are the caller's guarantee.
+        unsafe {
+            let r = data.add(i * W);
+            let x = v.add(2 * i);
+            let mut a0 = _mm256_setzero_pd();
+            let mut a1 = _mm256_setzero_pd();
+            let mut a2 = _mm256_setzero_pd();
+            let mut a3 = _mm256_setzero_pd();
+            let mut k = 0;
+            while k < W {
+                a0 = _mm256_fmadd_pd(_mm256_loadu_pd(r.add(k)), _mm256_loadu_pd(x.add(k)), a0);
+                a1 = _mm256_fmadd_pd(
+                    _mm256_loadu_pd(r.add(k + 4)),
+                    _mm256_loadu_pd(x.add(k + 4)),
+                    a1,
+                );
+                a2 = _mm256_fmadd_pd(
+                    _mm256_loadu_pd(r.add(k + 8)),
+                    _mm256_loadu_pd(x.add(k + 8)),
+                    a2,
+                );
+                a3 = _mm256_fmadd_pd(
+                    _mm256_loadu_pd(r.add(k + 12)),
+                    _mm256_loadu_pd(x.add(k + 12)),
+                    a3,
+                );
+                k += 16;
+            }
+            let s = _mm256_add_pd(_mm256_add_pd(a0, a1), _mm256_add_pd(a2, a3));
+            let t = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
+            *yi = _mm_cvtsd_f64(_mm_add_sd(t, _mm_unpackhi_pd(t, t)));
         }
-        let s = _mm256_add_pd(_mm256_add_pd(a0, a1), _mm256_add_pd(a2, a3));
-        let t = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
-        *yi = _mm_cvtsd_f64(_mm_add_sd(t, _mm_unpackhi_pd(t, t)));
     }
 }
 

@@ -98,7 +98,10 @@ pub fn simulate(
         time_step: cfg.simulation.time_step,
         duration: cfg.simulation.duration,
     });
-    let mut chain = (&mut collector, (&mut *observer, StopFlag(options.stop.as_deref())));
+    let mut chain = (
+        &mut collector,
+        (&mut *observer, StopFlag(options.stop.as_deref())),
+    );
     let outcome = sim.run(steps, &mut chain);
     let end = match outcome {
         Ok(n) if n == steps => RunEnd::Completed,

@@ -50,19 +50,14 @@ impl Step<'_> {
         // Entry j of the contact block is w (even j) or θ (odd j) of node e0 + j/2.
         let qd = |j: usize| {
             let node = e0 + j / 2;
-            let dof = if j % 2 == 0 {
+            let dof = if j.is_multiple_of(2) {
                 m.rail_w[node]
             } else {
                 m.rail_theta[node]
             };
             self.v[dof]
         };
-        contact.longitudinal(
-            qd,
-            m.angular_velocity,
-            m.section.head_height,
-            m.friction,
-        )
+        contact.longitudinal(qd, m.angular_velocity, m.section.head_height, m.friction)
     }
 
     /// Number of contact points carrying force, and the patch length (first to last), m.

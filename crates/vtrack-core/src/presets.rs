@@ -277,7 +277,8 @@ mod tests {
             let mut c = (p.build)();
             c.simulation.time_step = 1e-5;
             c.contact.points = 201;
-            let mut sim = crate::Simulation::new(&c.validate().unwrap()).unwrap_or_else(|e| panic!("{}: {e}", p.name));
+            let mut sim = crate::Simulation::new(&c.validate().unwrap())
+                .unwrap_or_else(|e| panic!("{}: {e}", p.name));
             let per_wheel = sim.view().contact_force;
             assert!(
                 (per_wheel / c.vehicle.static_wheel_load - 1.0).abs() < 1e-3,

@@ -262,7 +262,11 @@ impl ResultsCollector {
             })
             .collect();
         let n_windows = windows.len();
-        let rows = if record == Record::Full { steps / decimation + 2 } else { 0 };
+        let rows = if record == Record::Full {
+            steps / decimation + 2
+        } else {
+            0
+        };
         Self {
             record,
             preset: preset.map(str::to_string),

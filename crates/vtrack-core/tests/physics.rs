@@ -376,7 +376,12 @@ fn midspan_roadbed_contact_acts_only_when_its_gap_closes() {
     open.track.midspan_contact.enabled = true;
     let mut closed = open.clone();
     closed.track.midspan_contact.gap = 0.0;
-    let w = |c: &Config| Simulation::new(&c.validate().unwrap()).unwrap().view().rail_deflection();
+    let w = |c: &Config| {
+        Simulation::new(&c.validate().unwrap())
+            .unwrap()
+            .view()
+            .rail_deflection()
+    };
     let (w_base, w_open, w_closed) = (w(&base), w(&open), w(&closed));
     assert_eq!(w_base, w_open);
     assert!(
@@ -457,11 +462,17 @@ fn a_timoshenko_rail_is_a_little_softer_under_the_wheel() {
     // Shear adds compliance: the static deflection under the 100 kN wheel grows by the shear
     // share of a beam on an elastic foundation, a few per cent for R65 (κ = 0.4).
     use vtrack_core::config::BeamTheory;
-    let eb = Simulation::new(&smooth().validate().unwrap()).unwrap().view().rail_deflection();
+    let eb = Simulation::new(&smooth().validate().unwrap())
+        .unwrap()
+        .view()
+        .rail_deflection();
     let mut c = smooth();
     c.rail.beam = BeamTheory::Timoshenko;
     c.validate().unwrap();
-    let t = Simulation::new(&c.validate().unwrap()).unwrap().view().rail_deflection();
+    let t = Simulation::new(&c.validate().unwrap())
+        .unwrap()
+        .view()
+        .rail_deflection();
     let more = t / eb - 1.0;
     assert!(
         more > 0.005 && more < 0.06,

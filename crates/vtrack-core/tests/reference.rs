@@ -124,3 +124,34 @@ fn impact_converges_in_time_step_and_contact_points() {
     );
     assert!(rel(a, b) < 0.05, "{a} vs {b}");
 }
+
+/// The reference case at the README's Δt = 1e-5 s with its own NP = 1001: the peak is pinned
+/// to the bit (recorded before the "one house" refactor, which must change no result), and the
+/// solver's counters are pinned to a band, so that a change making Newton or the active set
+/// work harder fails here and not only in a benchmark (russell's practice).
+#[test]
+fn reference_summary_and_solver_counters_are_pinned() {
+    let mut c = presets::zygiene2015();
+    c.simulation.time_step = 1e-5;
+    let s = summary(&c);
+    assert_eq!(
+        s.peak_contact_force_n, 321790.974503944,
+        "bit-identical peak"
+    );
+    assert_eq!(s.steps, 56_000);
+    assert_eq!(s.contact_loss_count, 5);
+    // Measured 2.0000536 iterations per step, at most 3, 3 factorisations (statics, dynamics,
+    // one rebase), no loose step.
+    assert!(
+        (2.0..=2.01).contains(&s.newton_iterations_mean),
+        "{}",
+        s.newton_iterations_mean
+    );
+    assert!(s.newton_iterations_max <= 4, "{}", s.newton_iterations_max);
+    assert!(
+        (2..=6).contains(&s.refactorisations),
+        "{}",
+        s.refactorisations
+    );
+    assert_eq!(s.newton_loose_steps, 0);
+}

@@ -109,7 +109,9 @@ impl Range {
                         Bound::Closed(b) => v <= b,
                     }
             }
-            Range::Count(lo, hi) => v.is_finite() && v.fract() == 0.0 && v >= lo as f64 && v <= hi as f64,
+            Range::Count(lo, hi) => {
+                v.is_finite() && v.fract() == 0.0 && v >= lo as f64 && v <= hi as f64
+            }
             _ => true,
         }
     }
@@ -121,10 +123,18 @@ impl fmt::Display for Range {
             Range::Real(lo, hi) => write!(
                 f,
                 "{}{}, {}{}",
-                if matches!(lo, Bound::Open(_)) { "(" } else { "[" },
+                if matches!(lo, Bound::Open(_)) {
+                    "("
+                } else {
+                    "["
+                },
                 fmt_num(lo.value()),
                 fmt_num(hi.value()),
-                if matches!(hi, Bound::Open(_)) { ")" } else { "]" },
+                if matches!(hi, Bound::Open(_)) {
+                    ")"
+                } else {
+                    "]"
+                },
             ),
             Range::Count(lo, hi) => write!(f, "[{lo}, {hi}]"),
             Range::Choice(names) => write!(f, "{}", names.join(" | ")),
@@ -317,8 +327,14 @@ mod tests {
             Value::Option(Some(inner)) => leaves(inner, path, out),
             Value::Map(m) => {
                 for (k, child) in m {
-                    let Value::String(k) = k else { panic!("non-text key at {path}") };
-                    let p = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+                    let Value::String(k) = k else {
+                        panic!("non-text key at {path}")
+                    };
+                    let p = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
                     leaves(child, &p, out);
                 }
             }
@@ -356,8 +372,14 @@ mod tests {
                     assert!(f.range.admits(x), "{} = {x} outside {}", f.path, f.range);
                 }
                 Range::Choice(names) => {
-                    let Value::String(s) = v else { panic!("{} is not a name", f.path) };
-                    assert!(names.contains(&s.as_str()), "{}: {s} not in {names:?}", f.path);
+                    let Value::String(s) = v else {
+                        panic!("{} is not a name", f.path)
+                    };
+                    assert!(
+                        names.contains(&s.as_str()),
+                        "{}: {s} not in {names:?}",
+                        f.path
+                    );
                     // Every documented name deserialises.
                     for n in names {
                         let mut c2 = c.clone();
@@ -372,8 +394,14 @@ mod tests {
 
     #[test]
     fn ranges_print_as_the_messages_show_them() {
-        assert_eq!(Range::Real(Bound::Closed(1e-8), Bound::Closed(1e-3)).to_string(), "[1e-8, 0.001]");
-        assert_eq!(Range::Real(Bound::Open(0.0), Bound::Open(0.5)).to_string(), "(0, 0.5)");
+        assert_eq!(
+            Range::Real(Bound::Closed(1e-8), Bound::Closed(1e-3)).to_string(),
+            "[1e-8, 0.001]"
+        );
+        assert_eq!(
+            Range::Real(Bound::Open(0.0), Bound::Open(0.5)).to_string(),
+            "(0, 0.5)"
+        );
         assert_eq!(Range::Count(2, 500).to_string(), "[2, 500]");
         assert!(!Range::Real(Bound::Open(0.0), Bound::Closed(1.0)).admits(f64::NAN));
         assert!(!Range::Count(1, 3).admits(1.5));

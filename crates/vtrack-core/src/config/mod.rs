@@ -659,7 +659,6 @@ pub struct RailGeometry {
     pub random: Option<RandomIrregularity>,
 }
 
-
 impl Config {
     /// Flat length of the longest flat, used by the default contact window.
     pub fn longest_flat(&self) -> f64 {

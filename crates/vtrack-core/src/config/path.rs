@@ -40,7 +40,12 @@ pub fn lookup(root: &Value, path: &str) -> Result<Option<Value>, ConfigError> {
                     .ok_or_else(|| unknown(path, k))?;
                 match list {
                     Value::Seq(items) => items.get(i).ok_or_else(|| {
-                        single(path, format!("index {i}"), format!("an index below {}", items.len()), "")
+                        single(
+                            path,
+                            format!("index {i}"),
+                            format!("an index below {}", items.len()),
+                            "",
+                        )
                     })?,
                     _ => return Err(single(path, describe(list), "a list".into(), "")),
                 }
@@ -59,9 +64,18 @@ pub fn lookup(root: &Value, path: &str) -> Result<Option<Value>, ConfigError> {
 /// its defaults). Ranges are checked later, by [`Config::validate`].
 pub fn set(cfg: &mut Config, path: &str, value: Value) -> Result<(), ConfigError> {
     let mut root = to_value(cfg);
+    set_in(&mut root, path, value)?;
+    *cfg = from_value(root)?;
+    Ok(())
+}
+
+/// Sets the value at a dotted path of a value tree (several overrides are applied this way
+/// and the tree read once with [`from_value`], so that the fields of a new optional table can
+/// be given one by one).
+pub fn set_in(root: &mut Value, path: &str, value: Value) -> Result<(), ConfigError> {
     {
         let segs = segments(path)?;
-        let mut cur = &mut root;
+        let mut cur = root;
         for (n, seg) in segs.iter().enumerate() {
             let last = n + 1 == segs.len();
             // An unset optional table becomes a table when a key inside it is set.
@@ -71,7 +85,11 @@ pub fn set(cfg: &mut Config, path: &str, value: Value) -> Result<(), ConfigError
             if let Value::Option(Some(inner)) = cur {
                 cur = inner.as_mut();
             }
-            let walked = segs[..n].iter().map(Segment::text).collect::<Vec<_>>().join(".");
+            let walked = segs[..n]
+                .iter()
+                .map(Segment::text)
+                .collect::<Vec<_>>()
+                .join(".");
             let Value::Map(map) = cur else {
                 return Err(single(&walked, describe(cur), "a table".into(), ""));
             };
@@ -87,7 +105,9 @@ pub fn set(cfg: &mut Config, path: &str, value: Value) -> Result<(), ConfigError
                     cur = slot;
                 }
                 Segment::Index(k, i) => {
-                    let list = map.get_mut(&Value::String(k.to_string())).ok_or_else(|| unknown(path, k))?;
+                    let list = map
+                        .get_mut(&Value::String(k.to_string()))
+                        .ok_or_else(|| unknown(path, k))?;
                     let list = match list {
                         Value::Option(Some(inner)) => inner.as_mut(),
                         other => other,
@@ -97,7 +117,12 @@ pub fn set(cfg: &mut Config, path: &str, value: Value) -> Result<(), ConfigError
                     };
                     let len = items.len();
                     let item = items.get_mut(i).ok_or_else(|| {
-                        single(path, format!("index {i}"), format!("an index below {len}"), "")
+                        single(
+                            path,
+                            format!("index {i}"),
+                            format!("an index below {len}"),
+                            "",
+                        )
                     })?;
                     if last {
                         *item = value;
@@ -108,7 +133,6 @@ pub fn set(cfg: &mut Config, path: &str, value: Value) -> Result<(), ConfigError
             }
         }
     }
-    *cfg = from_value(root)?;
     Ok(())
 }
 
@@ -127,7 +151,11 @@ pub fn from_value(value: Value) -> Result<Config, ConfigError> {
         let message = e.into_inner().to_string();
         let field = fields::field(&path);
         ConfigError(vec![FieldError {
-            path: if path == "." { "(top level)".into() } else { path },
+            path: if path == "." {
+                "(top level)".into()
+            } else {
+                path
+            },
             value: message,
             allowed: field.map_or(String::new(), |f| f.range.to_string()),
             unit: field.map_or("", |f| f.shown_unit()).to_string(),
@@ -153,7 +181,14 @@ impl Segment<'_> {
 }
 
 fn segments(path: &str) -> Result<Vec<Segment<'_>>, ConfigError> {
-    let bad = |why: &str| single(path, "a path".into(), "keys separated by dots, e.g. vehicle.speed_kmh or wheel.defects[0].length".into(), why);
+    let bad = |why: &str| {
+        single(
+            path,
+            "a path".into(),
+            "keys separated by dots, e.g. vehicle.speed_kmh or wheel.defects[0].length".into(),
+            why,
+        )
+    };
     if path.trim().is_empty() {
         return Err(bad("the path is empty"));
     }
@@ -189,7 +224,12 @@ fn unwrap_option(v: &Value) -> &Value {
 }
 
 fn unknown(path: &str, key: &str) -> ConfigError {
-    single(path, format!("key '{key}'"), "a configuration key (see `vtrack config`)".into(), "unknown key")
+    single(
+        path,
+        format!("key '{key}'"),
+        "a configuration key (see `vtrack config`)".into(),
+        "unknown key",
+    )
 }
 
 fn single(path: &str, value: String, allowed: String, reason: &str) -> ConfigError {
@@ -246,7 +286,14 @@ pub fn as_f64(v: &Value) -> Option<f64> {
 fn is_integer(v: &Value) -> bool {
     matches!(
         unwrap_option(v),
-        Value::U8(_) | Value::U16(_) | Value::U32(_) | Value::U64(_) | Value::I8(_) | Value::I16(_) | Value::I32(_) | Value::I64(_)
+        Value::U8(_)
+            | Value::U16(_)
+            | Value::U32(_)
+            | Value::U64(_)
+            | Value::I8(_)
+            | Value::I16(_)
+            | Value::I32(_)
+            | Value::I64(_)
     )
 }
 
@@ -254,9 +301,11 @@ fn is_integer(v: &Value) -> bool {
 fn is_section(path: &str) -> bool {
     path.is_empty()
         || fields::section_doc(path).is_some()
-        || fields::FIELDS
-            .iter()
-            .any(|f| f.path.len() > path.len() && f.path.starts_with(path) && f.path.as_bytes()[path.len()] == b'.')
+        || fields::FIELDS.iter().any(|f| {
+            f.path.len() > path.len()
+                && f.path.starts_with(path)
+                && f.path.as_bytes()[path.len()] == b'.'
+        })
 }
 
 /// Checks that tables are tables and that every known leaf has a value of its kind.
@@ -268,7 +317,11 @@ fn check_shape(v: &Value, path: &str, errors: &mut Vec<FieldError>) {
     }
     let push = |errors: &mut Vec<FieldError>, allowed: String, unit: &str| {
         errors.push(FieldError {
-            path: if path.is_empty() { "(top level)".into() } else { path.to_string() },
+            path: if path.is_empty() {
+                "(top level)".into()
+            } else {
+                path.to_string()
+            },
             value: describe(v),
             allowed,
             unit: unit.to_string(),
@@ -289,7 +342,11 @@ fn check_shape(v: &Value, path: &str, errors: &mut Vec<FieldError>) {
                         });
                         continue;
                     };
-                    let p = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+                    let p = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
                     check_shape(child, &p, errors);
                 }
             }
@@ -362,16 +419,26 @@ const LIST_TEXT_KEYS: &[&str] = &["type", "csv", "abscissa", "points"];
 fn check_list_item(m: &BTreeMap<Value, Value>, path: &str, errors: &mut Vec<FieldError>) {
     for (k, v) in m {
         let Value::String(k) = k else { continue };
-        if LIST_TEXT_KEYS.contains(&k.as_str()) || matches!(unwrap_option(v), Value::Option(None) | Value::Unit) {
+        if LIST_TEXT_KEYS.contains(&k.as_str())
+            || matches!(unwrap_option(v), Value::Option(None) | Value::Unit)
+        {
             continue;
         }
         let whole = k == "index";
-        let ok = if whole { is_integer(v) && as_f64(v).is_some_and(|x| x >= 0.0) } else { as_f64(v).is_some() };
+        let ok = if whole {
+            is_integer(v) && as_f64(v).is_some_and(|x| x >= 0.0)
+        } else {
+            as_f64(v).is_some()
+        };
         if !ok {
             errors.push(FieldError {
                 path: format!("{path}.{k}"),
                 value: describe(v),
-                allowed: if whole { "a whole number".into() } else { "a number (SI units)".into() },
+                allowed: if whole {
+                    "a whole number".into()
+                } else {
+                    "a number (SI units)".into()
+                },
                 unit: String::new(),
                 reason: None,
             });

@@ -82,7 +82,6 @@ struct Checker {
     errors: Vec<FieldError>,
 }
 
-
 impl Checker {
     /// An error whose `allowed` text is a numeric range in the field's unit.
     fn push_range(&mut self, path: &str, value: String, allowed: String) {
@@ -178,7 +177,6 @@ impl Checker {
         }
     }
 }
-
 
 impl Checker {
     /// Every numeric leaf of the configuration against its range in the field table.

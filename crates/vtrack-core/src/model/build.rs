@@ -524,9 +524,7 @@ impl Model {
             friction,
         }
     }
-
 }
-
 
 /// The wheels with their treads (the trailing wheel of a bogie has its own defects).
 fn rail_wheels(cfg: &Config, layout: &VehicleLayout, vehicle_dofs: &[usize]) -> Vec<RailWheel> {

@@ -332,7 +332,6 @@ impl Model {
     }
 }
 
-
 /// Adds the vehicle's masses, constant loads and suspensions (MODEL.md §1).
 fn add_vehicle(
     layout: &VehicleLayout,

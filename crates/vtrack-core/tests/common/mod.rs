@@ -6,7 +6,9 @@ use vtrack_core::{observer::Silent, Config, RunError, RunOptions, RunResults};
 /// the one run entry, `vtrack_core::simulate`.
 #[allow(dead_code)]
 pub fn simulate(c: &Config, label: Option<&str>) -> Result<RunResults, RunError> {
-    let valid = c.validate().unwrap_or_else(|e| panic!("test configuration invalid: {e}"));
+    let valid = c
+        .validate()
+        .unwrap_or_else(|e| panic!("test configuration invalid: {e}"));
     let options = RunOptions {
         label: label.map(str::to_string),
         ..RunOptions::default()

@@ -1,0 +1,305 @@
+//! A run folder: checked before the run, each file written to a temporary file and renamed
+//! into place only when complete (an interrupted or failed write never leaves a half-written
+//! file), the summary last; and a finished run read back.
+
+use crate::error::Error;
+use crate::table::{num, Table};
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+use vtrack_core::results::{RunResults, Summary, TimeSeries, NCOL, SERIES_COLUMNS};
+use vtrack_core::spectrum::Spectrum;
+
+/// Highest frequency written to the spectrum tables, Hz (the peaks are searched on the full
+/// spectrum; beyond 10 kHz the Hermite rail and the contact discretisation are not resolved).
+pub const SPECTRUM_TABLE_MAX_HZ: f64 = 10_000.0;
+
+/// Writes `contents` to `dir/name` atomically.
+pub fn write_atomic(dir: &Path, name: &str, contents: &[u8]) -> Result<(), Error> {
+    let tmp = dir.join(format!(".{name}.tmp"));
+    let dest = dir.join(name);
+    let result = std::fs::File::create(&tmp)
+        .and_then(|mut f| f.write_all(contents).and_then(|_| f.sync_all()))
+        .and_then(|_| std::fs::rename(&tmp, &dest));
+    if let Err(e) = result {
+        // Never leave a temporary behind.
+        let _ = std::fs::remove_file(&tmp);
+        return Err(Error::write(dest, e));
+    }
+    Ok(())
+}
+
+/// File format of the tables that grow with the run length (time series, pad forces).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TableFormat {
+    #[default]
+    Csv,
+    Parquet,
+    Both,
+}
+
+impl std::str::FromStr for TableFormat {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "csv" => Ok(TableFormat::Csv),
+            "parquet" => Ok(TableFormat::Parquet),
+            "both" => Ok(TableFormat::Both),
+            _ => Err(format!("'{s}': allowed csv | parquet | both")),
+        }
+    }
+}
+
+impl TableFormat {
+    pub fn csv(self) -> bool {
+        self != TableFormat::Parquet
+    }
+
+    pub fn parquet(self) -> bool {
+        self != TableFormat::Csv
+    }
+}
+
+pub fn timeseries_table(r: &RunResults) -> Table {
+    Table::from_rows(SERIES_COLUMNS, &r.series.rows)
+}
+
+/// Pad force of every sleeper at the pad-table times: `time_s`, `sleeper_J_n`.
+pub fn pad_table(r: &RunResults) -> Table {
+    let ns = r.sleeper_count;
+    let mut names = vec!["time_s".to_string()];
+    names.extend((0..ns).map(|j| format!("sleeper_{j}_n")));
+    let mut columns = vec![r.pad_times.clone()];
+    columns.extend((0..ns).map(|j| {
+        (0..r.pad_times.len())
+            .map(|i| r.pad_forces[i * ns + j])
+            .collect()
+    }));
+    Table { names, columns }
+}
+
+pub fn sleepers_csv(r: &RunResults) -> String {
+    let mut s = String::from(
+        "index,x_m,static_pad_force_n,peak_pad_force_n,peak_time_s,peak_ballast_force_n\n",
+    );
+    for p in &r.summary.sleepers {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{}",
+            p.index,
+            num(p.x_m),
+            num(p.static_pad_force_n),
+            num(p.peak_pad_force_n),
+            num(p.peak_time_s),
+            num(p.peak_ballast_force_n)
+        );
+    }
+    s
+}
+
+pub fn spectrum_csv(force: &Spectrum, accel: &Spectrum) -> String {
+    let mut s =
+        String::from("frequency_hz,contact_force_amplitude_n,wheel_acceleration_amplitude_m_s2\n");
+    for i in 0..force.frequency.len() {
+        let f = force.frequency[i];
+        if f > SPECTRUM_TABLE_MAX_HZ {
+            break;
+        }
+        let _ = writeln!(
+            s,
+            "{},{},{}",
+            num(f),
+            num(force.amplitude[i]),
+            num(accel.amplitude.get(i).copied().unwrap_or(0.0))
+        );
+    }
+    s
+}
+
+/// Makes sure `dir` exists and can be written, before a run spends its time (a file in the
+/// way, a read-only folder).
+pub fn prepare(dir: &Path) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
+    let probe = dir.join(".vtrack-write-check.tmp");
+    std::fs::write(&probe, b"").map_err(|e| Error::write(dir, e))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// Marks `dir` as being rewritten: a previous run's summary would mark a half-rewritten
+/// folder as complete.
+pub fn begin(dir: &Path) -> Result<(), Error> {
+    prepare(dir)?;
+    match std::fs::remove_file(dir.join("summary.json")) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(Error::write(dir.join("summary.json"), e))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Writes the data files of a run into `dir` (after [`begin`]; the figures are the front
+/// end's), the summary last: its presence marks a complete set.
+pub fn write_results(
+    dir: &Path,
+    r: &RunResults,
+    config_toml: &str,
+    format: TableFormat,
+) -> Result<Vec<String>, Error> {
+    let summary = serde_json::to_string_pretty(&r.summary)
+        .map_err(|e| Error::write(dir.join("summary.json"), e))?;
+    // A rerun into the same folder in another format must not leave the old run's table.
+    for (stem, keep) in [("csv", format.csv()), ("parquet", format.parquet())] {
+        if !keep {
+            for t in ["timeseries", "pad_forces"] {
+                let _ = std::fs::remove_file(dir.join(format!("{t}.{stem}")));
+            }
+        }
+    }
+    let mut files: Vec<(String, Vec<u8>)> = vec![("config.toml".into(), config_toml.into())];
+    let meta = [
+        ("vtrack.version", env!("CARGO_PKG_VERSION").to_string()),
+        (
+            "vtrack.preset",
+            r.summary.preset.clone().unwrap_or_default(),
+        ),
+        (
+            "vtrack.units",
+            "SI; the unit is the column name's suffix (_s, _m, _n, _m_s, _m_s2, _n_m)".into(),
+        ),
+    ];
+    for (stem, table) in [
+        ("timeseries", timeseries_table(r)),
+        ("pad_forces", pad_table(r)),
+    ] {
+        if format.csv() {
+            files.push((format!("{stem}.csv"), table.to_csv().into_bytes()));
+        }
+        if format.parquet() {
+            files.push((
+                format!("{stem}.parquet"),
+                table
+                    .to_parquet(&meta)
+                    .map_err(|e| Error::write(dir.join(format!("{stem}.parquet")), e))?,
+            ));
+        }
+    }
+    files.push(("sleepers.csv".into(), sleepers_csv(r).into_bytes()));
+    files.push((
+        "spectrum.csv".into(),
+        spectrum_csv(&r.spectrum_force, &r.spectrum_acceleration).into_bytes(),
+    ));
+    files.push((
+        "impact_spectrum.csv".into(),
+        spectrum_csv(&r.impact_spectrum_force, &r.impact_spectrum_acceleration).into_bytes(),
+    ));
+    // The summary last: its presence marks a complete set.
+    files.push(("summary.json".into(), (summary + "\n").into_bytes()));
+    let mut names = Vec::new();
+    for (name, body) in files {
+        write_atomic(dir, &name, &body)?;
+        names.push(name);
+    }
+    Ok(names)
+}
+
+/// A text file of a run folder.
+pub fn read_text(dir: &Path, name: &str) -> Result<String, Error> {
+    std::fs::read_to_string(dir.join(name)).map_err(|e| Error::read(dir.join(name), e))
+}
+
+/// A table of a finished run, from `stem.csv` or else `stem.parquet`.
+pub fn read_table(dir: &Path, stem: &str) -> Result<Table, Error> {
+    let csv = dir.join(format!("{stem}.csv"));
+    let pq = dir.join(format!("{stem}.parquet"));
+    if csv.exists() {
+        Table::from_csv(
+            &read_text(dir, &format!("{stem}.csv"))?,
+            &csv.display().to_string(),
+        )
+        .map_err(|e| Error::format(&csv, e))
+    } else if pq.exists() {
+        let bytes = std::fs::read(&pq).map_err(|e| Error::read(&pq, e))?;
+        Table::from_parquet(bytes, &pq.display().to_string()).map_err(|e| Error::format(&pq, e))
+    } else {
+        Err(Error::format(
+            dir,
+            format!("has neither {stem}.csv nor {stem}.parquet"),
+        ))
+    }
+}
+
+fn read_spectra(dir: &Path, name: &str) -> Result<(Spectrum, Spectrum), Error> {
+    let path = dir.join(name);
+    let t = Table::from_csv(&read_text(dir, name)?, &path.display().to_string())
+        .map_err(|e| Error::format(&path, e))?;
+    let col = |c: &str| {
+        t.column(c)
+            .map(<[f64]>::to_vec)
+            .ok_or_else(|| Error::format(&path, format!("no column {c}")))
+    };
+    let f = col("frequency_hz")?;
+    Ok((
+        Spectrum {
+            frequency: f.clone(),
+            amplitude: col("contact_force_amplitude_n")?,
+        },
+        Spectrum {
+            frequency: f,
+            amplitude: col("wheel_acceleration_amplitude_m_s2")?,
+        },
+    ))
+}
+
+/// A finished run read back from its folder (for `vtrack plot` and `vtrack compare`), with
+/// its saved configuration text. The spectra are those of the tables (up to
+/// [`SPECTRUM_TABLE_MAX_HZ`]).
+pub fn read_run(dir: &Path) -> Result<(RunResults, String), Error> {
+    if !dir.join("summary.json").exists() {
+        return Err(Error::NotARun {
+            path: dir.to_path_buf(),
+        });
+    }
+    let summary: Summary = serde_json::from_str(&read_text(dir, "summary.json")?)
+        .map_err(|e| Error::format(dir.join("summary.json"), e))?;
+    let config = read_text(dir, "config.toml").unwrap_or_default();
+    let ts = read_table(dir, "timeseries")?;
+    let mut cols = Vec::with_capacity(NCOL);
+    for name in SERIES_COLUMNS {
+        cols.push(
+            ts.column(name).ok_or_else(|| {
+                Error::format(dir, format!("the time series has no column {name}"))
+            })?,
+        );
+    }
+    let rows = (0..ts.rows())
+        .map(|i| std::array::from_fn(|j| cols[j][i]))
+        .collect();
+    let pads = read_table(dir, "pad_forces")?;
+    let ns = pads.names.len().saturating_sub(1);
+    let pad_times = pads
+        .column("time_s")
+        .map(<[f64]>::to_vec)
+        .unwrap_or_default();
+    let mut pad_forces = Vec::with_capacity(pad_times.len() * ns);
+    for i in 0..pad_times.len() {
+        pad_forces.extend(pads.columns[1..].iter().map(|c| c[i]));
+    }
+    let (spectrum_force, spectrum_acceleration) = read_spectra(dir, "spectrum.csv")?;
+    let (impact_spectrum_force, impact_spectrum_acceleration) =
+        read_spectra(dir, "impact_spectrum.csv")?;
+    Ok((
+        RunResults {
+            summary,
+            series: TimeSeries { rows },
+            pad_times,
+            pad_forces,
+            sleeper_count: ns,
+            spectrum_force,
+            spectrum_acceleration,
+            impact_spectrum_force,
+            impact_spectrum_acceleration,
+        },
+        config,
+    ))
+}
