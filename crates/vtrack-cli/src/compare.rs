@@ -7,7 +7,7 @@ use crate::plot::esc;
 use crate::plot::Figure;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use vtrack_core::results::{RunResults, Summary};
+use vtrack_core::results::RunResults;
 use vtrack_core::spectrum::Spectrum;
 use vtrack_io::run_dir::{read_run, write_atomic};
 
@@ -127,72 +127,35 @@ pub fn figures(runs: &[Run]) -> Vec<(&'static str, Figure)> {
 }
 
 /// Rows of the side-by-side summary: (quantity with unit, value per run).
-pub fn summary_rows(runs: &[Run]) -> Vec<(&'static str, Vec<String>)> {
-    type Cell = fn(&Summary) -> String;
-    let rows: Vec<(&'static str, Cell)> = vec![
-        ("preset", |s| s.preset.clone().unwrap_or_else(|| "-".into())),
-        ("completed", |s| s.completed.to_string()),
-        ("time step, s", |s| format!("{:e}", s.dt_s)),
-        ("simulated time, s", |s| format!("{:.4}", s.duration_s)),
-        ("contact points NP", |s| s.contact_points.to_string()),
-        ("static contact force, kN", |s| {
-            format!("{:.2}", s.static_contact_force_n / 1e3)
-        }),
-        ("peak contact force, kN", |s| {
-            format!("{:.2}", s.peak_contact_force_n / 1e3)
-        }),
-        ("time of the peak, s", |s| {
-            format!("{:.5}", s.peak_contact_force_time_s)
-        }),
-        ("dynamic factor", |s| format!("{:.3}", s.dynamic_factor)),
-        ("contact losses", |s| s.contact_loss_count.to_string()),
-        ("mean loss duration, ms", |s| {
-            if s.contact_losses.is_empty() {
-                "-".into()
-            } else {
-                format!(
-                    "{:.3}",
-                    1e3 * s.contact_losses.iter().map(|l| l.duration_s).sum::<f64>()
-                        / s.contact_losses.len() as f64
-                )
-            }
-        }),
-        ("largest pad force, kN", |s| {
-            s.sleepers
-                .iter()
-                .map(|p| p.peak_pad_force_n)
-                .max_by(f64::total_cmp)
-                .map_or("-".into(), |v| format!("{:.2}", v / 1e3))
-        }),
-        ("force spectrum peak, Hz", |s| {
-            s.contact_force_spectrum_peak_hz
-                .map_or("-".into(), |v| format!("{v:.0}"))
-        }),
-        ("force spectrum peak, kN", |s| {
-            s.contact_force_spectrum_peak_n
-                .map_or("-".into(), |v| format!("{:.2}", v / 1e3))
-        }),
-        ("impact spectrum peak, Hz", |s| {
-            s.impact_spectrum_peak_hz
-                .map_or("-".into(), |v| format!("{v:.0}"))
-        }),
-        ("impact spectrum peak, kN", |s| {
-            s.impact_spectrum_peak_n
-                .map_or("-".into(), |v| format!("{:.2}", v / 1e3))
-        }),
-        ("m1 acceleration spectrum peak, Hz", |s| {
-            s.wheel_acceleration_spectrum_peak_hz
-                .map_or("-".into(), |v| format!("{v:.0}"))
-        }),
+pub fn summary_rows(runs: &[Run]) -> Vec<(String, Vec<String>)> {
+    let mut rows = vec![
+        (
+            "preset".to_string(),
+            runs.iter()
+                .map(|r| {
+                    r.results
+                        .summary
+                        .preset
+                        .clone()
+                        .unwrap_or_else(|| "-".into())
+                })
+                .collect(),
+        ),
+        (
+            "completed".to_string(),
+            runs.iter()
+                .map(|r| r.results.summary.completed.to_string())
+                .collect(),
+        ),
     ];
-    rows.into_iter()
-        .map(|(name, cell)| {
-            (
-                name,
-                runs.iter().map(|r| cell(&r.results.summary)).collect(),
-            )
-        })
-        .collect()
+    let per_run: Vec<_> = runs.iter().map(|r| r.results.summary.metrics()).collect();
+    for (k, m) in per_run[0].iter().enumerate() {
+        rows.push((
+            m.label_with_unit(),
+            per_run.iter().map(|ms| ms[k].shown()).collect(),
+        ));
+    }
+    rows
 }
 
 /// The summaries as an aligned text table.
@@ -239,7 +202,7 @@ pub fn summary_csv(runs: &[Run]) -> String {
     }
     s.push('\n');
     for (name, cells) in summary_rows(runs) {
-        s.push_str(&csv_cell(name));
+        s.push_str(&csv_cell(&name));
         for c in cells {
             s.push(',');
             s.push_str(&csv_cell(&c));
@@ -267,7 +230,7 @@ fn html(runs: &[Run], figures: &[(&'static str, Figure)], dirs: &[PathBuf]) -> S
     }
     h.push_str("</tr>\n");
     for (name, cells) in summary_rows(runs) {
-        let _ = write!(h, "<tr><td>{}</td>", esc(name));
+        let _ = write!(h, "<tr><td>{}</td>", esc(&name));
         for c in cells {
             let _ = write!(h, "<td>{}</td>", esc(&c));
         }

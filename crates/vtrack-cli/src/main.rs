@@ -365,76 +365,8 @@ fn redraw(dir: &std::path::Path) -> ExitCode {
 }
 
 fn print_table(r: &RunResults, out: &std::path::Path) {
-    let s = &r.summary;
-    let opt = |v: Option<f64>, scale: f64, d: usize| {
-        v.map_or("-".into(), |x| format!("{:.*}", d, x * scale))
-    };
     println!("vtrack results ({})", out.display());
-    println!(
-        "  {:<38} {:>12}",
-        "steps / wall time",
-        format!("{} / {:.1} s", s.steps, s.wall_time_s)
-    );
-    println!(
-        "  {:<38} {:>12.2} kN",
-        "static contact force",
-        s.static_contact_force_n / 1e3
-    );
-    println!(
-        "  {:<38} {:>12.2} kN at {:.5} s",
-        "peak contact force",
-        s.peak_contact_force_n / 1e3,
-        s.peak_contact_force_time_s
-    );
-    println!(
-        "  {:<38} {:>12.3}",
-        "dynamic factor (peak / static)", s.dynamic_factor
-    );
-    let mean_loss = if s.contact_loss_count > 0 {
-        s.contact_losses.iter().map(|l| l.duration_s).sum::<f64>() / s.contact_loss_count as f64
-    } else {
-        0.0
-    };
-    println!(
-        "  {:<38} {:>12} (mean {:.3} ms)",
-        "contact losses",
-        s.contact_loss_count,
-        mean_loss * 1e3
-    );
-    // Tracks without sleepers (rigid, lumped, winkler) have no nearest sleeper.
-    if let Some(big) = s.largest_impact().filter(|_| !s.sleepers.is_empty()) {
-        println!(
-            "  {:<38} {:>12} ({:+.3} m from it)",
-            "largest impact: nearest sleeper", big.nearest_sleeper, big.offset_from_sleeper_m
-        );
+    for m in r.summary.metrics() {
+        println!("  {:<46} {:>14}", m.label, m.shown_with_unit());
     }
-    let top = s
-        .sleepers
-        .iter()
-        .max_by(|a, b| a.peak_pad_force_n.total_cmp(&b.peak_pad_force_n));
-    if let Some(p) = top {
-        println!(
-            "  {:<38} {:>12.2} kN (sleeper {})",
-            "largest pad force",
-            p.peak_pad_force_n / 1e3,
-            p.index
-        );
-    }
-    println!(
-        "  {:<38} {:>12} Hz, {} kN",
-        "contact-force spectrum peak (whole run)",
-        opt(s.contact_force_spectrum_peak_hz, 1.0, 0),
-        opt(s.contact_force_spectrum_peak_n, 1e-3, 2)
-    );
-    println!(
-        "  {:<38} {:>12} Hz, {} kN",
-        "contact-force spectrum peak (impact)",
-        opt(s.impact_spectrum_peak_hz, 1.0, 0),
-        opt(s.impact_spectrum_peak_n, 1e-3, 2)
-    );
-    println!(
-        "  {:<38} {:>12} Hz",
-        "wheel (m1) acceleration spectrum peak",
-        opt(s.wheel_acceleration_spectrum_peak_hz, 1.0, 0)
-    );
 }

@@ -17,10 +17,6 @@ fn sleeper_cell(s: &vtrack_core::results::Summary, text: String) -> String {
     }
 }
 
-fn opt(v: Option<f64>, scale: f64, digits: usize) -> String {
-    v.map_or("–".into(), |x| format!("{:.*}", digits, x * scale))
-}
-
 /// The page; `figures` are the run's plots (file stem, figure), `config_toml` the configuration.
 pub fn html(r: &RunResults, figures: &[(&'static str, Figure)], config_toml: &str) -> String {
     let s = &r.summary;
@@ -40,64 +36,14 @@ pub fn html(r: &RunResults, figures: &[(&'static str, Figure)], config_toml: &st
             "<p><strong>Interrupted:</strong> these results cover only part of the run.</p>\n",
         );
     }
-    let rows: Vec<(&str, String)> = vec![
-        ("degrees of freedom", s.dofs.to_string()),
-        ("time steps × Δt", format!("{} × {:e} s", s.steps, s.dt_s)),
-        ("simulated time", format!("{:.4} s", s.duration_s)),
-        ("wall time", format!("{:.1} s", s.wall_time_s)),
-        ("contact points NP", s.contact_points.to_string()),
-        (
-            "static contact force",
-            format!("{:.2} kN", s.static_contact_force_n / 1e3),
-        ),
-        (
-            "peak contact force",
-            format!(
-                "{:.2} kN at {:.5} s",
-                s.peak_contact_force_n / 1e3,
-                s.peak_contact_force_time_s
-            ),
-        ),
-        (
-            "minimum contact force",
-            format!("{:.2} kN", s.min_contact_force_n / 1e3),
-        ),
-        (
-            "dynamic factor (peak / static)",
-            format!("{:.3}", s.dynamic_factor),
-        ),
-        ("contact losses", s.contact_loss_count.to_string()),
-        (
-            "force spectrum peak, whole run",
-            format!(
-                "{} Hz, {} kN",
-                opt(s.contact_force_spectrum_peak_hz, 1.0, 0),
-                opt(s.contact_force_spectrum_peak_n, 1e-3, 2)
-            ),
-        ),
-        (
-            "force spectrum peak, impact window",
-            format!(
-                "{} Hz, {} kN",
-                opt(s.impact_spectrum_peak_hz, 1.0, 0),
-                opt(s.impact_spectrum_peak_n, 1e-3, 2)
-            ),
-        ),
-        (
-            "m1 acceleration spectrum peak",
-            format!("{} Hz", opt(s.wheel_acceleration_spectrum_peak_hz, 1.0, 0)),
-        ),
-        (
-            "Newton iterations per step (max)",
-            format!(
-                "{:.2} ({})",
-                s.newton_iterations_mean, s.newton_iterations_max
-            ),
-        ),
-    ];
+    let rows: Vec<(String, String)> = s
+        .metrics()
+        .iter()
+        .map(|m| (m.label.to_string(), m.shown_with_unit()))
+        .collect();
     h.push_str("<h2>Summary</h2>\n<table>\n");
     for (k, v) in rows {
-        let _ = writeln!(h, "<tr><td>{}</td><td>{}</td></tr>", esc(k), esc(&v));
+        let _ = writeln!(h, "<tr><td>{}</td><td>{}</td></tr>", esc(&k), esc(&v));
     }
     h.push_str("</table>\n<h2>Contact losses</h2>\n");
     if s.contact_losses.is_empty() {

@@ -127,7 +127,270 @@ pub struct Summary {
     pub newton_loose_steps: usize,
 }
 
+/// One scalar of a run's summary, named once for every view of it (terminal table, report
+/// page, `vtrack compare`, sweep tables, pandas).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Metric {
+    /// Column name with its SI unit, e.g. `peak_contact_force_n`.
+    pub key: &'static str,
+    /// What it is, for people.
+    pub label: &'static str,
+    /// The SI value (None where the run has none: no sleepers, no spectrum peak).
+    pub value: Option<f64>,
+    /// Unit and scale in which people read it (`kN`, 1e-3), and the digits shown.
+    pub shown_unit: &'static str,
+    pub shown_scale: f64,
+    pub digits: usize,
+}
+
+impl Metric {
+    /// The value in its shown unit with its digits ("–" when absent).
+    pub fn shown(&self) -> String {
+        self.value.map_or("–".into(), |v| {
+            format!("{:.*}", self.digits, v * self.shown_scale)
+        })
+    }
+
+    /// The value and its shown unit, e.g. "321.79 kN".
+    pub fn shown_with_unit(&self) -> String {
+        match (self.value, self.shown_unit) {
+            (None, _) => "–".into(),
+            (Some(_), "") => self.shown(),
+            (Some(_), u) => format!("{} {u}", self.shown()),
+        }
+    }
+
+    /// The label with its shown unit, e.g. "peak contact force, kN".
+    pub fn label_with_unit(&self) -> String {
+        if self.shown_unit.is_empty() {
+            self.label.to_string()
+        } else {
+            format!("{}, {}", self.label, self.shown_unit)
+        }
+    }
+}
+
 impl Summary {
+    /// Mean duration of the contact losses, s (None without losses).
+    pub fn mean_loss_duration_s(&self) -> Option<f64> {
+        (!self.contact_losses.is_empty()).then(|| {
+            self.contact_losses
+                .iter()
+                .map(|l| l.duration_s)
+                .sum::<f64>()
+                / self.contact_losses.len() as f64
+        })
+    }
+
+    /// The sleeper with the largest pad force.
+    pub fn largest_pad_force(&self) -> Option<&SleeperPeak> {
+        self.sleepers
+            .iter()
+            .max_by(|a, b| a.peak_pad_force_n.total_cmp(&b.peak_pad_force_n))
+    }
+
+    /// The scalars of the summary, in the order people read them.
+    pub fn metrics(&self) -> Vec<Metric> {
+        let m = |key, label, value: Option<f64>, shown_unit, shown_scale, digits| Metric {
+            key,
+            label,
+            value,
+            shown_unit,
+            shown_scale,
+            digits,
+        };
+        let pad = self.largest_pad_force();
+        let big = self.largest_impact().filter(|_| !self.sleepers.is_empty());
+        vec![
+            m(
+                "dofs",
+                "degrees of freedom",
+                Some(self.dofs as f64),
+                "",
+                1.0,
+                0,
+            ),
+            m("steps", "time steps", Some(self.steps as f64), "", 1.0, 0),
+            m("dt_s", "time step", Some(self.dt_s), "µs", 1e6, 3),
+            m(
+                "duration_s",
+                "simulated time",
+                Some(self.duration_s),
+                "s",
+                1.0,
+                4,
+            ),
+            m(
+                "wall_time_s",
+                "wall time",
+                Some(self.wall_time_s),
+                "s",
+                1.0,
+                1,
+            ),
+            m(
+                "contact_points",
+                "contact points NP",
+                Some(self.contact_points as f64),
+                "",
+                1.0,
+                0,
+            ),
+            m(
+                "static_contact_force_n",
+                "static contact force",
+                Some(self.static_contact_force_n),
+                "kN",
+                1e-3,
+                2,
+            ),
+            m(
+                "peak_contact_force_n",
+                "peak contact force",
+                Some(self.peak_contact_force_n),
+                "kN",
+                1e-3,
+                2,
+            ),
+            m(
+                "peak_contact_force_time_s",
+                "time of the peak",
+                Some(self.peak_contact_force_time_s),
+                "s",
+                1.0,
+                5,
+            ),
+            m(
+                "min_contact_force_n",
+                "minimum contact force",
+                Some(self.min_contact_force_n),
+                "kN",
+                1e-3,
+                2,
+            ),
+            m(
+                "dynamic_factor",
+                "dynamic factor (peak / static)",
+                Some(self.dynamic_factor),
+                "",
+                1.0,
+                3,
+            ),
+            m(
+                "contact_loss_count",
+                "contact losses",
+                Some(self.contact_loss_count as f64),
+                "",
+                1.0,
+                0,
+            ),
+            m(
+                "mean_loss_duration_s",
+                "mean loss duration",
+                self.mean_loss_duration_s(),
+                "ms",
+                1e3,
+                3,
+            ),
+            m(
+                "largest_impact_nearest_sleeper",
+                "largest impact: nearest sleeper",
+                big.map(|i| i.nearest_sleeper as f64),
+                "",
+                1.0,
+                0,
+            ),
+            m(
+                "largest_impact_offset_m",
+                "largest impact: offset from that sleeper",
+                big.map(|i| i.offset_from_sleeper_m),
+                "m",
+                1.0,
+                3,
+            ),
+            m(
+                "largest_pad_force_n",
+                "largest pad force",
+                pad.map(|p| p.peak_pad_force_n),
+                "kN",
+                1e-3,
+                2,
+            ),
+            m(
+                "largest_pad_force_sleeper",
+                "sleeper of the largest pad force",
+                pad.map(|p| p.index as f64),
+                "",
+                1.0,
+                0,
+            ),
+            m(
+                "force_spectrum_peak_hz",
+                "force spectrum peak (whole run)",
+                self.contact_force_spectrum_peak_hz,
+                "Hz",
+                1.0,
+                0,
+            ),
+            m(
+                "force_spectrum_peak_n",
+                "force spectrum peak amplitude (whole run)",
+                self.contact_force_spectrum_peak_n,
+                "kN",
+                1e-3,
+                2,
+            ),
+            m(
+                "impact_spectrum_peak_hz",
+                "force spectrum peak (impact window)",
+                self.impact_spectrum_peak_hz,
+                "Hz",
+                1.0,
+                0,
+            ),
+            m(
+                "impact_spectrum_peak_n",
+                "force spectrum peak amplitude (impact window)",
+                self.impact_spectrum_peak_n,
+                "kN",
+                1e-3,
+                2,
+            ),
+            m(
+                "m1_acceleration_spectrum_peak_hz",
+                "m1 acceleration spectrum peak",
+                self.wheel_acceleration_spectrum_peak_hz,
+                "Hz",
+                1.0,
+                0,
+            ),
+            m(
+                "newton_iterations_mean",
+                "Newton iterations per step",
+                Some(self.newton_iterations_mean),
+                "",
+                1.0,
+                2,
+            ),
+            m(
+                "newton_iterations_max",
+                "most Newton iterations in a step",
+                Some(self.newton_iterations_max as f64),
+                "",
+                1.0,
+                0,
+            ),
+            m(
+                "refactorisations",
+                "factorisations",
+                Some(self.refactorisations as f64),
+                "",
+                1.0,
+                0,
+            ),
+        ]
+    }
+
     /// The impact with the largest contact force.
     pub fn largest_impact(&self) -> Option<&Impact> {
         largest(&self.impacts)
