@@ -50,7 +50,7 @@ impl RailSection {
     }
 }
 
-/// Hermite shape functions at ξ ∈ [0,1] on an element of length `l`: (N, ∂N/∂x, ∂²N/∂x²).
+/// Hermite shape functions at ξ ∈ \[0, 1\] on an element of length `l`: (N, ∂N/∂x, ∂²N/∂x²).
 pub fn hermite(xi: f64, l: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
     let (n, dn) = hermite_n_dn(xi, l, 1.0 / l);
     let ddn = [

@@ -1,6 +1,6 @@
 //! vtrack-io: everything vtrack reads and writes, for every front end (CLI, sweeps, Python).
 //!
-//! - [`load`]: a configuration from a preset or a TOML file, `--set` overrides (through the
+//! - [`mod@load`]: a configuration from a preset or a TOML file, `--set` overrides (through the
 //!   core's dotted paths) and CSV side files, validated; the commented TOML of `vtrack config`;
 //! - [`points`]: the CSV side files (rail unevenness, measured treads);
 //! - [`table`]: column tables as CSV and Parquet;

@@ -4,7 +4,7 @@
 //!   `zygiene2015`, MODEL.md §10) and quantities derived from it (travel, window, Hertz
 //!   constant);
 //! - [`fields`]: every leaf once, with unit, typed range and meaning;
-//! - [`validate`]: `Config` → [`Valid`] or a [`ConfigError`] naming every invalid field;
+//! - `validate`: `Config` → [`Valid`] or a [`ConfigError`] naming every invalid field;
 //! - [`path`]: get and set by dotted path, and reading a configuration from a value tree.
 
 pub mod fields;
@@ -325,7 +325,7 @@ pub struct WinklerFoundation {
 impl Default for WinklerFoundation {
     /// The reference track smeared over its sleeper spacing: k = k_seat / a, with k_seat the
     /// pad–ballast–sub-ballast–soil–base chain in series (1.88e7 N/m per seat / 0.5435 m =
-    /// 3.46e7 N/m²), and the pad damping per metre, 7.5e4 / 0.5435 = 1.38e5 N s/m² [est].
+    /// 3.46e7 N/m²), and the pad damping per metre, 7.5e4 / 0.5435 = 1.38e5 N s/m² (est.).
     fn default() -> Self {
         Self {
             stiffness: 3.46e7,
@@ -346,7 +346,7 @@ pub struct LumpedTrack {
 impl Default for LumpedTrack {
     /// Estimates for the reference track: its static stiffness under the wheel, 2k/β = 6.7e7
     /// N/m (Winkler, k = 3.46e7 N/m², β = 1.04 1/m), a rail-and-sleeper participating mass of
-    /// 250 kg and 1e5 N s/m [est].
+    /// 250 kg and 1e5 N s/m (est.).
     fn default() -> Self {
         Self {
             mass: 250.0,

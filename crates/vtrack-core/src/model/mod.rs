@@ -6,7 +6,7 @@
 //! (they couple to the rail only through the contact, which the solver condenses). The
 //! half-bandwidth is then 7 whatever the track length.
 //!
-//! This module holds the assembled model and what can be asked of it; [`build`] is the one
+//! This module holds the assembled model and what can be asked of it; its `build` module is the one
 //! place where a validated configuration is mapped to physics objects.
 
 mod build;
