@@ -1,5 +1,30 @@
 //! `vtrack`: the command-line front end of the vtrack simulator.
 
+/// `println!` that never panics: a reader that has gone (`vtrack presets | head -1`) is not an
+/// error of the command, which goes on quietly (a run still writes its outputs).
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
+/// `print!` that never panics (see `outln!`).
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($t)*);
+    }};
+}
+
+/// `eprintln!` that never panics, also with stderr closed.
+macro_rules! errln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+
 mod compare;
 mod figures;
 mod output;
@@ -120,7 +145,30 @@ enum Command {
     },
 }
 
+/// Raised by SIGINT, SIGTERM and SIGHUP (Ctrl-C, `timeout`, Slurm, container stops).
+static STOP: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
+
+fn stop_flag() -> Arc<AtomicBool> {
+    STOP.get_or_init(|| Arc::new(AtomicBool::new(false)))
+        .clone()
+}
+
 fn main() -> ExitCode {
+    // The handler first, before anything can be interrupted: it only raises the flag. A run
+    // stops after its current step and writes what it has; the short commands finish their
+    // (atomic) writes and then exit with 130, so no temporary file is left behind.
+    {
+        let stop = stop_flag();
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
+    let code = command();
+    if stop_flag().load(Ordering::SeqCst) && code == ExitCode::SUCCESS {
+        return ExitCode::from(EXIT_INTERRUPTED);
+    }
+    code
+}
+
+fn command() -> ExitCode {
     // clap would exit with 2 on a bad flag, the code of an invalid configuration here.
     let cli = match Cli::try_parse() {
         Ok(c) => c,
@@ -143,13 +191,13 @@ fn main() -> ExitCode {
     }) {
         Command::Presets => {
             for p in PRESETS {
-                println!("{:<20} {}", p.name, p.description);
+                outln!("{:<20} {}", p.name, p.description);
             }
             ExitCode::SUCCESS
         }
         Command::Config { preset, sets } => match load(Source::Preset(&preset), &sets) {
             Ok(l) => {
-                print!("{}", commented_toml(&l.config, &preset));
+                out!("{}", commented_toml(&l.config, &preset));
                 ExitCode::SUCCESS
             }
             Err(e) => fail_io(&e),
@@ -166,8 +214,8 @@ fn main() -> ExitCode {
         Command::Compare { dirs, labels, out } => {
             match compare::run(&dirs, labels.as_deref(), &out) {
                 Ok(text) => {
-                    print!("{text}");
-                    println!("plots, summary.csv and compare.html in {}", out.display());
+                    out!("{text}");
+                    outln!("plots, summary.csv and compare.html in {}", out.display());
                     ExitCode::SUCCESS
                 }
                 Err(e) => fail(EXIT_USAGE, &e),
@@ -175,7 +223,7 @@ fn main() -> ExitCode {
         }
         Command::Spectrum { dir, request } => match spectra::run(&dir, &request) {
             Ok(text) => {
-                print!("{text}");
+                out!("{text}");
                 ExitCode::SUCCESS
             }
             Err(e) => fail(EXIT_USAGE, &e),
@@ -216,8 +264,8 @@ fn flat_table(length_mm: f64, radius_m: f64, depth_mm: Option<f64>) -> ExitCode 
             );
         }
     }
-    println!("flat of length {length_mm} mm on a wheel of radius {radius_m} m");
-    let row = |name: &str, v: f64| println!("  {name:<58} {:>9.4} mm", v * 1e3);
+    outln!("flat of length {length_mm} mm on a wheel of radius {radius_m} m");
+    let row = |name: &str, v: f64| outln!("  {name:<58} {:>9.4} mm", v * 1e3);
     row("depth, chord (new flat): R(1 - sqrt(1 - (L/2R)^2))", chord);
     row(
         "depth, Pieringer / Wu / Steenbergen: L^2/(8R)",
@@ -237,7 +285,7 @@ fn flat_table(length_mm: f64, radius_m: f64, depth_mm: Option<f64>) -> ExitCode 
             flat::sladkovskij_length(d, r),
         );
     }
-    println!(
+    outln!(
         "  Uzzal (haversine): R0 - (D/2)(1 - cos(2 pi x/L)) with D = {:.4} mm: {:.4} mm deep at x = L/4, {:.4} mm at L/2",
         d * 1e3,
         -flat::haversine_deviation(0.25 * l, l, d) * 1e3,
@@ -247,7 +295,7 @@ fn flat_table(length_mm: f64, radius_m: f64, depth_mm: Option<f64>) -> ExitCode 
 }
 
 fn fail(code: u8, msg: &str) -> ExitCode {
-    eprintln!("vtrack: {}", msg.trim_end());
+    errln!("vtrack: {}", msg.trim_end());
     ExitCode::from(code)
 }
 
@@ -285,20 +333,16 @@ fn run(
     };
     let cfg = loaded.config;
     for w in cfg.warnings() {
-        eprintln!("vtrack: warning: {w}");
+        errln!("vtrack: warning: {w}");
     }
     // The output folder is checked before the run spends its time.
     if let Err(e) = run_dir::prepare(&out) {
         return fail_io(&e);
     }
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // A second Ctrl-C while results are written is ignored: the writes are atomic anyway.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
+    // A second signal while results are written is ignored: the writes are atomic anyway.
+    let stop = stop_flag();
     if !quiet {
-        eprintln!(
+        errln!(
             "vtrack: {} steps of {:.1e} s, {} contact points, wheel {:.3} -> {:.3} m on a {:.2} m rail",
             step_count(&cfg),
             cfg.simulation.time_step,
@@ -341,7 +385,7 @@ fn run(
     if completed {
         ExitCode::SUCCESS
     } else {
-        eprintln!(
+        errln!(
             "vtrack: interrupted at t = {:.5} s; partial results in {}",
             results.summary.duration_s,
             out.display()
@@ -357,7 +401,7 @@ fn redraw(dir: &std::path::Path) -> ExitCode {
     };
     match output::draw(dir, &r, &config) {
         Ok(names) => {
-            println!("vtrack: redrew {} files in {}", names.len(), dir.display());
+            outln!("vtrack: redrew {} files in {}", names.len(), dir.display());
             ExitCode::SUCCESS
         }
         Err(e) => fail_io(&e),
@@ -365,8 +409,8 @@ fn redraw(dir: &std::path::Path) -> ExitCode {
 }
 
 fn print_table(r: &RunResults, out: &std::path::Path) {
-    println!("vtrack results ({})", out.display());
+    outln!("vtrack results ({})", out.display());
     for m in r.summary.metrics() {
-        println!("  {:<46} {:>14}", m.label, m.shown_with_unit());
+        outln!("  {:<46} {:>14}", m.label, m.shown_with_unit());
     }
 }

@@ -26,17 +26,19 @@ pub fn draw(dir: &Path, r: &RunResults, config_toml: &str) -> Result<Vec<String>
         message: e.to_string(),
     })?;
     let figures = crate::figures::figures(r);
-    let mut names = Vec::new();
+    let mut names: Vec<String> = figures
+        .iter()
+        .flat_map(|(stem, _)| [format!("plots/{stem}.svg"), format!("plots/{stem}.png")])
+        .collect();
+    names.push("report.html".into());
+    vtrack_io::run_dir::record(dir, &names)?;
     for (stem, fig) in &figures {
         write_figure(&plots, stem, fig)?;
-        names.push(format!("plots/{stem}.svg"));
-        names.push(format!("plots/{stem}.png"));
     }
     write_atomic(
         dir,
         "report.html",
         crate::report::html(r, &figures, config_toml).as_bytes(),
     )?;
-    names.push("report.html".into());
     Ok(names)
 }

@@ -271,8 +271,15 @@ fn reduce(x: &[f64], y: &[f64], x0: f64, x1: f64, pixels: usize) -> Vec<(f64, f6
 }
 
 /// Ticks at 1, 2 or 5 × 10^k, about six over the range.
+/// Most ticks on an axis: a range a few rounding steps wide next to a huge offset (1e20 N
+/// ± 8 kN) would otherwise ask for millions of ticks that do not advance.
+const MAX_TICKS: usize = 50;
+
 fn ticks(a: f64, b: f64) -> Vec<f64> {
     let raw = (b - a) / 6.0;
+    if !(raw.is_finite() && raw > 0.0) {
+        return if a.is_finite() { vec![a] } else { Vec::new() };
+    }
     let mag = 10f64.powf(raw.log10().floor());
     let step = [1.0, 2.0, 5.0, 10.0]
         .iter()
@@ -281,11 +288,18 @@ fn ticks(a: f64, b: f64) -> Vec<f64> {
         // take rounding (a run of 0.06 s read back from ten-digit CSV).
         .find(|s| *s >= raw * (1.0 - 1e-6))
         .unwrap_or(10.0 * mag);
-    let mut t = (a / step - 1e-6).ceil() * step;
+    let first = (a / step - 1e-6).ceil() * step;
     let mut out = Vec::new();
-    while t <= b + 1e-9 * step {
+    // Ticks by count, not by repeated addition: t += step stops advancing when step is
+    // below the rounding step of t.
+    let mut t = first;
+    while t <= b + 1e-9 * step && out.len() < MAX_TICKS {
         out.push(if t.abs() < 1e-12 * step { 0.0 } else { t });
-        t += step;
+        let next = t + step;
+        if next <= t {
+            break;
+        }
+        t = next;
     }
     out
 }
@@ -327,6 +341,16 @@ mod tests {
         let t = ticks(-3.7, 112.0);
         assert!(t.first().unwrap() >= &-3.7 && t.last().unwrap() <= &112.0 && t.len() >= 4);
         assert_eq!(fmt_tick(0.6000000000000001), "0.6");
+    }
+
+    /// Defect 1 of the hardening issue: an axis a few rounding steps wide (a force column of
+    /// 1e20 N ± 8 kN, or a constant one) hung in `ticks` while eating memory.
+    #[test]
+    fn ticks_of_a_range_a_few_rounding_steps_wide_end() {
+        let t = ticks(1e20 - 8e3, 1e20 + 8e3);
+        assert!(t.len() <= MAX_TICKS, "{}", t.len());
+        assert!(ticks(5.0, 5.0).len() == 1 && ticks(f64::NAN, 1.0).is_empty());
+        assert!(ticks(0.0, f64::INFINITY).is_empty());
     }
 
     #[test]

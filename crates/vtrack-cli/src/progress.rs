@@ -31,14 +31,18 @@ impl Progress {
 impl Observer for Progress {
     fn start(&mut self, run: &RunStart<'_>) {
         if !self.quiet {
-            eprintln!("vtrack: {} DOFs, static equilibrium found", run.model.n);
+            let _ = writeln!(
+                std::io::stderr(),
+                "vtrack: {} DOFs, static equilibrium found",
+                run.model.n
+            );
         }
         self.start = Instant::now();
     }
 
     fn finish(&mut self, _end: RunEnd) {
         if self.tty {
-            eprint!("\r\x1b[2K");
+            let _ = write!(std::io::stderr(), "\r\x1b[2K");
         }
     }
 
@@ -54,7 +58,8 @@ impl Observer for Progress {
                     (self.total_steps - s.index.min(self.total_steps)) as f64 / rate.max(1e-9);
                 let w = 30;
                 let fill = (done * w as f64) as usize;
-                eprint!(
+                let _ = write!(
+                    std::io::stderr(),
                     "\r[{}{}] t = {:.4}/{:.3} s  {:>7.0} steps/s  {:>5.1} s left  F = {:>6.1} kN ",
                     "#".repeat(fill.min(w)),
                     " ".repeat(w - fill.min(w)),

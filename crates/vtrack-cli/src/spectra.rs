@@ -122,7 +122,13 @@ fn channel(dir: &Path, name: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
     Ok((t.to_vec(), table.column(name).unwrap().to_vec()))
 }
 
+/// Most peaks listed (a spectrum of the default window has a few thousand lines).
+const MAX_PEAKS: usize = 10_000;
+
 pub fn analyse(dir: &Path, q: &Request) -> Result<Analysis, String> {
+    if q.peaks > MAX_PEAKS {
+        return Err(format!("--peaks = {}: allowed [0, {MAX_PEAKS}]", q.peaks));
+    }
     if !(q.max_hz.is_finite() && q.max_hz > 0.0) {
         return Err(format!("--max-hz = {}: allowed > 0 Hz", q.max_hz));
     }
@@ -298,6 +304,12 @@ pub fn run(dir: &Path, q: &Request) -> Result<String, String> {
             .map(|c| keep.iter().map(|&i| c[i]).collect())
             .collect(),
     };
+    let stem = &an.file_stem;
+    vtrack_io::run_dir::record(
+        dir,
+        &["csv", "svg", "png"].map(|x| format!("spectra/{stem}.{x}")),
+    )
+    .map_err(|e| e.to_string())?;
     write_atomic(
         &out,
         &format!("{}.csv", an.file_stem),

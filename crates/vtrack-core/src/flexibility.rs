@@ -3,7 +3,8 @@
 //! The condensed Newton step needs G = SᵀA⁻¹S and the recovery q = y − A⁻¹S f for the few DOFs
 //! in S. A DOF's column is computed once, with one banded solve, when the contact window or a
 //! changed support first reaches it, and is kept until A is refactorised; slots are reused
-//! first-in first-out, never for a DOF still in S. The storage is allocated once.
+//! first-in first-out, never for a DOF still in S. The storage is allocated once and grows
+//! only when a step couples more DOFs than it holds.
 
 use crate::band::BandLdlt;
 
@@ -57,11 +58,17 @@ impl ColumnCache {
             }
             slot = (slot + 1) % cap;
         }
-        let o = self.owner[slot];
-        assert!(
-            o == usize::MAX || in_use[o] == NONE,
-            "column cache too small for the coupled set"
-        );
+        let mut o = self.owner[slot];
+        if o != usize::MAX && in_use[o] != NONE {
+            // Every slot holds a DOF of the coupled set (many one-sided links changed state
+            // together): grow the cache. This allocates, once, in a rare step; the usual
+            // steps stay allocation-free.
+            slot = cap;
+            let grown = 2 * cap.max(1);
+            self.owner.resize(grown, usize::MAX);
+            self.cols.resize(self.n * grown, 0.0);
+            o = usize::MAX;
+        }
         if o != usize::MAX {
             self.slot_of[o] = NONE;
         }

@@ -317,11 +317,19 @@ impl Simulation {
                 }
             }
         }
-        let singular = |e: crate::band::NotPositiveDefinite| RunError::Singular {
-            detail: format!(
-                "pivot {:.3e} at DOF {} (is the rail compressed beyond buckling?)",
-                e.pivot, e.row
-            ),
+        let stage = if mode == Mode::Static {
+            "before the first step, in the static equilibrium"
+        } else {
+            "during the run"
+        };
+        let singular = |e: crate::band::NotPositiveDefinite| {
+            let (what, fields) = m.describe_dof(e.row);
+            RunError::Singular {
+                detail: format!(
+                    "{stage}: pivot {:.3e} at DOF {} ({what}); check {fields}",
+                    e.pivot, e.row
+                ),
+            }
         };
         if self.fac.n() != m.n {
             self.fac = BandLdlt::factor(&self.a_eff).map_err(singular)?;

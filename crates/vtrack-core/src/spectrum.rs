@@ -40,7 +40,8 @@ impl Spectrum {
             .map(|k| (self.frequency[k], a[k]))
             .collect();
         candidates.sort_by(|x, y| y.1.total_cmp(&x.1));
-        let mut p: Vec<(f64, f64)> = Vec::with_capacity(count);
+        // `count` is the caller's (a command-line number): never reserve more than exists.
+        let mut p: Vec<(f64, f64)> = Vec::with_capacity(count.min(candidates.len()));
         for c in candidates {
             if p.len() == count {
                 break;

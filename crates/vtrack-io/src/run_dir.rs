@@ -126,14 +126,67 @@ pub fn prepare(dir: &Path) -> Result<(), Error> {
     Ok(())
 }
 
-/// Marks `dir` as being rewritten: a previous run's summary would mark a half-rewritten
-/// folder as complete.
+/// The list of the files vtrack wrote into a folder, one relative path a line: a rerun
+/// removes exactly these (and nothing a user put there), so a folder never mixes two runs.
+pub const MANIFEST: &str = ".vtrack-files";
+
+/// Marks `dir` as being rewritten by a new run: removes the previous run's summary first
+/// (it would mark a half-rewritten folder as complete), then every file vtrack wrote there
+/// before (plots of another track model, spectra of `vtrack spectrum`, tables of the other
+/// format).
 pub fn begin(dir: &Path) -> Result<(), Error> {
     prepare(dir)?;
-    match std::fs::remove_file(dir.join("summary.json")) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-            Err(Error::write(dir.join("summary.json"), e))
+    remove_if_present(&dir.join("summary.json"))?;
+    let listed = std::fs::read_to_string(dir.join(MANIFEST)).unwrap_or_default();
+    for name in listed.lines().filter(|l| is_inside(l)) {
+        remove_if_present(&dir.join(name))?;
+    }
+    if listed.is_empty() {
+        // A folder of a vtrack older than the manifest: its plots and spectra folders.
+        for sub in ["plots", "spectra"] {
+            let Ok(entries) = std::fs::read_dir(dir.join(sub)) else {
+                continue;
+            };
+            for e in entries.flatten() {
+                let p = e.path();
+                if matches!(
+                    p.extension().and_then(|x| x.to_str()),
+                    Some("svg" | "png" | "csv")
+                ) {
+                    remove_if_present(&p)?;
+                }
+            }
         }
+    }
+    remove_if_present(&dir.join(MANIFEST))
+}
+
+/// Adds files (relative to `dir`) to the folder's manifest, before they are written.
+pub fn record(dir: &Path, names: &[String]) -> Result<(), Error> {
+    let old = std::fs::read_to_string(dir.join(MANIFEST)).unwrap_or_default();
+    let mut all: Vec<&str> = old.lines().filter(|l| is_inside(l)).collect();
+    for n in names {
+        if !all.contains(&n.as_str()) {
+            all.push(n);
+        }
+    }
+    let mut text = all.join("\n");
+    text.push('\n');
+    write_atomic(dir, MANIFEST, text.as_bytes())
+}
+
+/// A relative path that stays inside its folder (a damaged manifest must not reach out).
+fn is_inside(name: &str) -> bool {
+    let p = Path::new(name);
+    !name.is_empty()
+        && p.is_relative()
+        && p.components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)))
+}
+
+fn remove_if_present(p: &Path) -> Result<(), Error> {
+    match std::fs::remove_file(p) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::write(p, e)),
         _ => Ok(()),
     }
 }
@@ -196,6 +249,7 @@ pub fn write_results(
     // The summary last: its presence marks a complete set.
     files.push(("summary.json".into(), (summary + "\n").into_bytes()));
     let mut names = Vec::new();
+    record(dir, &files.iter().map(|f| f.0.clone()).collect::<Vec<_>>())?;
     for (name, body) in files {
         write_atomic(dir, &name, &body)?;
         names.push(name);

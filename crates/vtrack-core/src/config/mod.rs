@@ -739,7 +739,24 @@ impl Config {
                 self.bays_needed()
             ));
         }
+        let (period, dt) = (self.contact_period(), self.simulation.time_step);
+        if dt > 0.1 * period {
+            w.push(format!(
+                "simulation.time_step = {dt:e} s is coarser than a tenth of the contact period \
+                 ({period:.3e} s: m1 = {} kg on the Hertz spring linearised at the static load): \
+                 the impact is not resolved and its peak is overestimated; use at most {:.1e} s",
+                self.vehicle.m1,
+                0.1 * period
+            ));
+        }
         w
+    }
+
+    /// Period of the contact mass m1 on the Hertz spring linearised at the static wheel load,
+    /// k = (3/2) C_H^(2/3) P0^(1/3) (MODEL.md §6), s.
+    pub fn contact_period(&self) -> f64 {
+        let k = 1.5 * self.hertz_constant().powf(2.0 / 3.0) * self.vehicle.static_wheel_load.cbrt();
+        std::f64::consts::TAU * (self.vehicle.m1 / k).sqrt()
     }
 
     /// The Hertz constant C_H of the wheel–rail contact (MODEL.md §6).

@@ -269,6 +269,48 @@ impl Model {
         Ok(f)
     }
 
+    /// What a DOF is, and the configuration fields most likely behind a singular matrix there
+    /// (for messages of failures before or during the run).
+    pub fn describe_dof(&self, dof: usize) -> (String, &'static str) {
+        if let Some(k) = self.vehicle_dofs.iter().position(|&d| d == dof) {
+            let name = self.vehicle.names.get(k).copied().unwrap_or("vehicle");
+            return (
+                format!("vehicle DOF {name}"),
+                "vehicle.k12, vehicle.k23, vehicle.k34 (a suspension too soft against the rest) or the vehicle masses",
+            );
+        }
+        if let Some(i) = self.rail_w.iter().position(|&d| d == dof) {
+            return (
+                format!("rail deflection at x = {:.3} m", i as f64 * self.element_length),
+                "rail.temperature_change (compressed beyond buckling), rail.section, or track.pad_stiffness",
+            );
+        }
+        if let Some(i) = self.rail_theta.iter().position(|&d| d == dof) {
+            return (
+                format!("rail slope at x = {:.3} m", i as f64 * self.element_length),
+                "rail.temperature_change (compressed beyond buckling) or rail.section",
+            );
+        }
+        for (j, s) in self.sleepers.iter().enumerate() {
+            let part = if dof == s.sleeper {
+                "sleeper"
+            } else if dof == s.ballast {
+                "ballast mass"
+            } else if dof == s.subballast {
+                "sub-ballast mass"
+            } else if dof == s.soil {
+                "soil mass"
+            } else {
+                continue;
+            };
+            return (
+                format!("{part} of sleeper {j}"),
+                "the track stiffnesses (track.*_stiffness) or masses of that layer, or track.sleeper_overrides",
+            );
+        }
+        (format!("DOF {dof}"), "the stiffnesses of the model")
+    }
+
     pub fn rail_nodes(&self) -> usize {
         self.rail_w.len()
     }
