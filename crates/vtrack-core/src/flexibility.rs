@@ -88,3 +88,45 @@ impl ColumnCache {
         &self.cols[s * self.n..(s + 1) * self.n]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::band::SymBand;
+
+    /// Defect 20 of the hardening issue: a coupled set larger than the cache panicked
+    /// ("column cache too small for the coupled set"); the cache now grows.
+    #[test]
+    fn a_coupled_set_larger_than_the_cache_grows_it_and_keeps_every_column() {
+        let n = 6;
+        let mut a = SymBand::zeros(n, 1);
+        for i in 0..n {
+            a.add(i, i, 4.0);
+            if i + 1 < n {
+                a.add(i, i + 1, -1.0);
+            }
+        }
+        let fac = BandLdlt::factor(&a).unwrap();
+        let mut cache = ColumnCache::new(n, 2);
+        let mut in_use = vec![NONE; n];
+        for (k, d) in [0usize, 2, 3, 5].into_iter().enumerate() {
+            in_use[d] = k as u32;
+            cache.ensure(d, &fac, &in_use);
+        }
+        // Each cached column solves A c = e_d: check A c against e_d for every DOF in use.
+        for d in [0usize, 2, 3, 5] {
+            let c = cache.col(d);
+            for i in 0..n {
+                let mut r = 4.0 * c[i];
+                if i > 0 {
+                    r -= c[i - 1];
+                }
+                if i + 1 < n {
+                    r -= c[i + 1];
+                }
+                let e = if i == d { 1.0 } else { 0.0 };
+                assert!((r - e).abs() < 1e-12, "column {d}, row {i}: {r}");
+            }
+        }
+    }
+}
