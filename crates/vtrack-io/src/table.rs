@@ -81,34 +81,37 @@ impl Table {
     }
 
     /// Parses a CSV written by [`Table::to_csv`] (or by any tool keeping a header line of
-    /// names and numeric cells). `what` names the file in errors.
+    /// names and numeric cells), with the one CSV reader of [`crate::points`] (delimiter
+    /// detected, `#` comments, BOM, every row the header's width). `what` names the file.
     pub fn from_csv(text: &str, what: &str) -> Result<Table, String> {
-        let mut lines = text.lines();
-        let header = lines
-            .next()
-            .ok_or_else(|| format!("{what}: empty file, expected a header line"))?;
-        let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+        let delimiter = crate::points::detect_delimiter(text);
+        let mut records = crate::points::reader(text, delimiter).into_records();
+        let header = match records.next() {
+            None => return Err(format!("{what}: empty file, expected a header line")),
+            Some(r) => r.map_err(|e| format!("{what}: {}", crate::points::csv_message(&e)))?,
+        };
+        let names: Vec<String> = header.iter().map(str::to_string).collect();
         let mut columns = vec![Vec::new(); names.len()];
-        for (k, line) in lines.enumerate() {
-            if line.trim().is_empty() {
+        for rec in records {
+            let rec = rec.map_err(|e| {
+                let line = e.position().map_or(0, |p| p.line());
+                match e.kind() {
+                    csv::ErrorKind::UnequalLengths { len, .. } => format!(
+                        "{what}, line {line}: {len} cells, the header has {}",
+                        names.len()
+                    ),
+                    _ => format!("{what}, line {line}: {}", crate::points::csv_message(&e)),
+                }
+            })?;
+            let line = rec.position().map_or(0, |p| p.line());
+            if rec.iter().all(str::is_empty) {
                 continue;
             }
-            let cells: Vec<&str> = line.split(',').collect();
-            if cells.len() != names.len() {
-                return Err(format!(
-                    "{what}, line {}: {} cells, the header has {}",
-                    k + 2,
-                    cells.len(),
-                    names.len()
-                ));
-            }
-            for (j, c) in cells.iter().enumerate() {
-                let v: f64 = c.trim().parse().map_err(|_| {
+            for (j, c) in rec.iter().enumerate() {
+                let v: f64 = c.parse().map_err(|_| {
                     format!(
-                        "{what}, line {}, column {}: '{}' is not a number",
-                        k + 2,
-                        names[j],
-                        c.trim()
+                        "{what}, line {line}, column {}: '{c}' is not a number",
+                        names[j]
                     )
                 })?;
                 columns[j].push(v);
@@ -182,6 +185,9 @@ impl Table {
     pub fn from_parquet(bytes: Vec<u8>, what: &str) -> Result<Table, String> {
         use parquet::column::reader::ColumnReader;
         let err = |e: parquet::errors::ParquetError| format!("{what}: {e}");
+        // A damaged file may claim any number of rows: no column holds more values than the
+        // file has bytes, so reservations are capped by its size.
+        let size = bytes.len();
         let reader = SerializedFileReader::new(bytes::Bytes::from(bytes)).map_err(err)?;
         let schema = reader.metadata().file_metadata().schema_descr_ptr();
         let names: Vec<String> = schema
@@ -192,7 +198,7 @@ impl Table {
         let mut columns = vec![Vec::new(); names.len()];
         for g in 0..reader.num_row_groups() {
             let rg = reader.get_row_group(g).map_err(err)?;
-            let n = rg.metadata().num_rows() as usize;
+            let n = (rg.metadata().num_rows().max(0) as usize).min(size);
             for (j, out) in columns.iter_mut().enumerate() {
                 let mut got = 0;
                 match rg.get_column_reader(j).map_err(err)? {
