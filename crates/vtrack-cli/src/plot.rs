@@ -276,9 +276,12 @@ fn reduce(x: &[f64], y: &[f64], x0: f64, x1: f64, pixels: usize) -> Vec<(f64, f6
 const MAX_TICKS: usize = 50;
 
 fn ticks(a: f64, b: f64) -> Vec<f64> {
+    if !(a.is_finite() && b.is_finite()) {
+        return Vec::new();
+    }
     let raw = (b - a) / 6.0;
     if !(raw.is_finite() && raw > 0.0) {
-        return if a.is_finite() { vec![a] } else { Vec::new() };
+        return vec![a];
     }
     let mag = 10f64.powf(raw.log10().floor());
     let step = [1.0, 2.0, 5.0, 10.0]
