@@ -474,3 +474,19 @@ fn a_time_step_coarser_than_the_contact_resolves_is_warned_about() {
         stderr_of(&o)
     );
 }
+
+#[test]
+fn a_random_profile_too_costly_to_set_up_is_refused_naming_the_fields() {
+    // 20,000 components sampled every 0.125 mm over 21.7 m: 3.5e9 terms, a minute of set-up.
+    let d = scratch("random");
+    let set = "rail_geometry.random={spectrum=\"fra-4\", components=20000, wavelength_min=0.001}";
+    let t0 = Instant::now();
+    let o = vtrack(&args(&["run", "--out", "o", "--set", set], S), &d);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr_of(&o));
+    assert!(
+        stderr_of(&o).contains("rail_geometry.random.components"),
+        "{}",
+        stderr_of(&o)
+    );
+    assert!(t0.elapsed() < Duration::from_secs(10));
+}

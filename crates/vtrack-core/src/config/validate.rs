@@ -13,6 +13,11 @@ use std::fmt;
 /// Most points of a profile given as points (unevenness, initial deformation, measured tread).
 pub const MAX_POINTS: usize = 1_000_000;
 
+/// Most samples of a random irregularity profile (λ_min/8 apart over the rail).
+const RANDOM_PROFILE_MAX_SAMPLES: f64 = 2e6;
+/// Most sample × component terms of a random profile (its set-up cost, about a second).
+const RANDOM_PROFILE_MAX_TERMS: f64 = 1e8;
+
 /// A configuration that passed [`Config::validate`]: the only input the model builder and the
 /// run entry accept, so no unchecked value reaches the physics.
 #[derive(Clone, Debug, PartialEq)]
@@ -511,6 +516,44 @@ impl Config {
                     format!("< wavelength_max = {} m", fmt_num(hi)),
                     None,
                 );
+            } else if lo.is_finite() && lo > 0.0 && self.track_length().is_finite() {
+                // The profile is sampled every λ_min/8 over the rail, each sample a sum over
+                // the components: bound the set-up work (1e8 terms is about a second).
+                let samples = (self.track_length() / (lo / 8.0)).ceil() + 1.0;
+                let terms = samples * r.components as f64;
+                if samples > RANDOM_PROFILE_MAX_SAMPLES {
+                    c.push(
+                        "rail_geometry.random.wavelength_min",
+                        fmt_num(lo),
+                        format!(
+                            "at least {} m on this {} m rail",
+                            fmt_num(8.0 * self.track_length() / RANDOM_PROFILE_MAX_SAMPLES),
+                            fmt_num(self.track_length())
+                        ),
+                        Some(format!(
+                            "{} samples of the profile; at most {}",
+                            fmt_num(samples),
+                            fmt_num(RANDOM_PROFILE_MAX_SAMPLES)
+                        )),
+                    );
+                } else if terms > RANDOM_PROFILE_MAX_TERMS {
+                    c.push(
+                        "rail_geometry.random.components",
+                        r.components.to_string(),
+                        format!(
+                            "at most {} with wavelength_min = {} m on this rail",
+                            (RANDOM_PROFILE_MAX_TERMS / samples).floor(),
+                            fmt_num(lo)
+                        ),
+                        Some(format!(
+                            "{} samples x {} components = {} terms; at most {}",
+                            fmt_num(samples),
+                            r.components,
+                            fmt_num(terms),
+                            fmt_num(RANDOM_PROFILE_MAX_TERMS)
+                        )),
+                    );
+                }
             }
         }
         for (i, d) in g.dips.iter().enumerate() {
