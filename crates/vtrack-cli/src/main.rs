@@ -33,6 +33,7 @@ mod png;
 mod progress;
 mod report;
 mod spectra;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -73,6 +74,19 @@ enum FormatArg {
     Csv,
     Parquet,
     Both,
+}
+
+#[derive(Subcommand)]
+enum SweepAction {
+    /// Join the folders of a sharded sweep into one table.
+    Merge {
+        /// Folders of the parts (two or more).
+        #[arg(required = true, num_args = 1..)]
+        dirs: Vec<PathBuf>,
+        /// Folder of the joined sweep.
+        #[arg(long, default_value = "vtrack-sweep")]
+        out: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -121,6 +135,30 @@ enum Command {
     Plot {
         /// Output folder of a finished run.
         dir: PathBuf,
+    },
+    /// Run a parametric study: a sweep file or a built-in sweep, cases on worker threads,
+    /// resumable (run the same command again after any stop), one table of all cases.
+    #[command(args_conflicts_with_subcommands = true)]
+    Sweep {
+        #[command(subcommand)]
+        action: Option<SweepAction>,
+        /// Sweep definition (TOML; see `vtrack sweep --list` for the built-in ones).
+        file: Option<PathBuf>,
+        /// Built-in sweep to run.
+        #[arg(long)]
+        preset: Option<String>,
+        /// List the built-in sweeps.
+        #[arg(long)]
+        list: bool,
+        /// Output folder (default: vtrack-sweep, or vtrack-sweep-K-of-N for a shard).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run only part K of N (e.g. 2/4) into its own folder; join with `vtrack sweep merge`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
     },
     /// List the built-in cases.
     Presets,
@@ -211,6 +249,15 @@ fn command() -> ExitCode {
             format,
         } => run(config, preset, out, sets, quiet, format),
         Command::Plot { dir } => redraw(&dir),
+        Command::Sweep {
+            action,
+            file,
+            preset,
+            list,
+            out,
+            jobs,
+            shard,
+        } => run_sweep(action, file, preset, list, out, jobs, shard),
         Command::Compare { dirs, labels, out } => {
             match compare::run(&dirs, labels.as_deref(), &out) {
                 Ok(text) => {
@@ -394,7 +441,128 @@ fn run(
     }
 }
 
+fn run_sweep(
+    action: Option<SweepAction>,
+    file: Option<PathBuf>,
+    preset: Option<String>,
+    list: bool,
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    shard: Option<String>,
+) -> ExitCode {
+    if list {
+        for (name, description, _) in vtrack_sweep::definition::PRESETS {
+            outln!("{name:<20} {description}");
+        }
+        return ExitCode::SUCCESS;
+    }
+    if let Some(SweepAction::Merge { dirs, out }) = action {
+        let text = match std::fs::read_to_string(dirs[0].join("sweep.toml")) {
+            Ok(t) => t,
+            Err(e) => {
+                return fail(
+                    EXIT_USAGE,
+                    &format!("cannot read {}: {e}", dirs[0].join("sweep.toml").display()),
+                )
+            }
+        };
+        for d in &dirs[1..] {
+            if std::fs::read_to_string(d.join("sweep.toml"))
+                .ok()
+                .as_deref()
+                != Some(text.as_str())
+            {
+                return fail(
+                    EXIT_USAGE,
+                    &format!(
+                        "{} is not a part of the same sweep as {}",
+                        d.display(),
+                        dirs[0].display()
+                    ),
+                );
+            }
+        }
+        let prepared = vtrack_sweep::Definition::from_toml(&text, "sweep.toml")
+            .map_err(Error::Usage)
+            .and_then(|d| sweep::prepare(d, &dirs[0]));
+        let s = match prepared {
+            Ok(s) => s,
+            Err(e) => return fail_io(&e),
+        };
+        return match vtrack_sweep::merge(&s, &dirs, &out).and_then(|n| sweep::draw(&out).map(|_| n))
+        {
+            Ok(n) => {
+                outln!(
+                    "vtrack sweep merge: {n} cases from {} folders into {}",
+                    dirs.len(),
+                    out.display()
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(EXIT_USAGE, &e),
+        };
+    }
+    let shard = match shard.as_deref().map(parse_shard).transpose() {
+        Ok(s) => s,
+        Err(e) => return fail(EXIT_USAGE, &e),
+    };
+    let (d, dir) = match sweep::definition(file.as_deref(), preset.as_deref()) {
+        Ok(x) => x,
+        Err(e) => return fail(EXIT_USAGE, &e),
+    };
+    let s = match sweep::prepare(d, &dir) {
+        Ok(s) => s,
+        Err(e) => return fail_io(&e),
+    };
+    for w in s.invalid() {
+        errln!("vtrack: invalid {w}");
+    }
+    let out = out.unwrap_or_else(|| match shard {
+        Some((k, n)) => PathBuf::from(format!("vtrack-sweep-{k}-of-{n}")),
+        None => PathBuf::from("vtrack-sweep"),
+    });
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    match sweep::run(&s, &out, jobs, shard, stop_flag()) {
+        Ok((text, stopped)) => {
+            out!("{text}");
+            if stopped {
+                ExitCode::from(EXIT_INTERRUPTED)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Err(e) => fail(EXIT_USAGE, &e),
+    }
+}
+
+/// `K/N` with 1 ≤ K ≤ N.
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("--shard {s}: expected K/N with 1 <= K <= N, e.g. 2/4");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if k == 0 || n == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
 fn redraw(dir: &std::path::Path) -> ExitCode {
+    if dir.join("sweep.toml").exists() {
+        return match sweep::draw(dir) {
+            Ok(names) => {
+                outln!(
+                    "vtrack: redrew {} sweep plots and report.html in {}",
+                    names.len() / 2,
+                    dir.display()
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(EXIT_USAGE, &e),
+        };
+    }
     let (r, config) = match run_dir::read_run(dir) {
         Ok(x) => x,
         Err(e) => return fail_io(&e),

@@ -10,6 +10,7 @@
 //! Errors are one typed enum, [`Error`], that front ends map to exit codes by `match`.
 
 pub mod error;
+pub mod frame;
 pub mod load;
 pub mod points;
 pub mod run_dir;

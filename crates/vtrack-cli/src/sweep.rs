@@ -1,0 +1,381 @@
+//! `vtrack sweep`: runs a parametric study (a sweep file or a built-in one) with a progress
+//! bar, writes the cases table, draws each output against the first numeric axis with one line
+//! per value of the others, and a self-contained `report.html`; `vtrack sweep merge` joins the
+//! folders of a sharded sweep.
+
+use crate::plot::{esc, Figure};
+use crate::report::STYLE;
+use std::fmt::Write as _;
+use std::io::{IsTerminal, Write as _};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use vtrack_io::frame::{Column, Frame};
+use vtrack_io::run_dir::write_atomic;
+use vtrack_io::Source;
+use vtrack_sweep::definition::{self, Definition};
+use vtrack_sweep::{Options, Status, Sweep};
+
+/// Outputs drawn when the definition names none.
+const DEFAULT_PLOTS: &[&str] = &[
+    "peak_contact_force_n",
+    "dynamic_factor",
+    "largest_pad_force_n",
+];
+
+/// Most lines in one dependency plot.
+const MAX_LINES: usize = 12;
+
+/// The definition from a file or a preset, and the folder its `config` is relative to.
+pub fn definition(
+    file: Option<&Path>,
+    preset: Option<&str>,
+) -> Result<(Definition, PathBuf), String> {
+    match (file, preset) {
+        (Some(_), Some(_)) => Err("give either a SWEEP file or --preset, not both".into()),
+        (Some(f), None) => {
+            let text = std::fs::read_to_string(f)
+                .map_err(|e| format!("cannot read {}: {e}", f.display()))?;
+            let d = Definition::from_toml(&text, &f.display().to_string())?;
+            Ok((d, f.parent().map(Path::to_path_buf).unwrap_or_default()))
+        }
+        (None, Some(p)) => definition::preset(p)
+            .map(|d| (d, PathBuf::from(".")))
+            .ok_or_else(|| {
+                let names: Vec<&str> = definition::PRESETS.iter().map(|p| p.0).collect();
+                format!(
+                    "unknown sweep preset '{p}'; available: {}",
+                    names.join(", ")
+                )
+            }),
+        (None, None) => {
+            Err("give a SWEEP file or --preset (vtrack sweep --list shows the presets)".into())
+        }
+    }
+}
+
+/// The sweep: base case loaded and validated, every case prepared.
+pub fn prepare(d: Definition, dir: &Path) -> Result<Sweep, vtrack_io::Error> {
+    let path;
+    let source = match (&d.config, &d.preset) {
+        (Some(_), Some(_)) => {
+            return Err(vtrack_io::Error::Usage(
+                "the sweep names both preset and config: give one".into(),
+            ))
+        }
+        (Some(c), None) => {
+            path = dir.join(c);
+            Source::File(&path)
+        }
+        (None, p) => Source::Preset(p.as_deref().unwrap_or("zygiene2015")),
+    };
+    let base = vtrack_io::load(source, &d.set)?.config.into_config();
+    Sweep::new(d, base).map_err(vtrack_io::Error::Usage)
+}
+
+/// A progress line on stderr (on a terminal).
+pub fn progress_line(s: &Status) {
+    if !std::io::stderr().is_terminal() {
+        return;
+    }
+    let todo = s.total - s.resumed;
+    let frac = if todo == 0 {
+        1.0
+    } else {
+        s.done as f64 / todo as f64
+    };
+    let el = s.elapsed.as_secs_f64();
+    let rate = s.done as f64 / el.max(1e-9);
+    let left = if s.done > 0 {
+        (todo - s.done) as f64 / rate
+    } else {
+        f64::NAN
+    };
+    let w = 30;
+    let fill = ((frac * w as f64) as usize).min(w);
+    let _ = write!(
+        std::io::stderr(),
+        "\r[{}{}] {}/{} cases ({} resumed), {} failed, {:.2} cases/s, {:.0} s left ",
+        "#".repeat(fill),
+        " ".repeat(w - fill),
+        s.done + s.resumed,
+        s.total,
+        s.resumed,
+        s.failed,
+        rate,
+        left
+    );
+    let _ = std::io::stderr().flush();
+}
+
+/// Runs the sweep into `out` and draws its plots and report; returns the text to print.
+pub fn run(
+    sweep: &Sweep,
+    out: &Path,
+    jobs: usize,
+    shard: Option<(usize, usize)>,
+    stop: Arc<AtomicBool>,
+) -> Result<(String, bool), String> {
+    let options = Options { jobs, shard, stop };
+    let outcome = vtrack_sweep::run(sweep, out, &options, &progress_line)?;
+    if std::io::stderr().is_terminal() {
+        let _ = write!(std::io::stderr(), "\r\x1b[2K");
+    }
+    let names = draw(out)?;
+    let s = outcome.status;
+    let mut text = format!(
+        "vtrack sweep: {} cases ({} run now, {} resumed, {} failed) in {:.1} s; {}\n",
+        s.total,
+        s.done,
+        s.resumed,
+        s.failed,
+        s.elapsed.as_secs_f64(),
+        if outcome.stopped {
+            "stopped before the end: run the same command again to go on"
+        } else {
+            "complete"
+        }
+    );
+    let _ = writeln!(
+        text,
+        "  cases.csv, cases.parquet, {} plots and report.html in {}",
+        names.len() / 2,
+        out.display()
+    );
+    for n in &sweep.definition.notes {
+        let _ = writeln!(text, "  note: {n}");
+    }
+    Ok((text, outcome.stopped))
+}
+
+/// Draws the plots and report of a sweep folder from its files; returns the plot files.
+pub fn draw(dir: &Path) -> Result<Vec<String>, String> {
+    let def_text = std::fs::read_to_string(dir.join("sweep.toml"))
+        .map_err(|e| format!("cannot read {}: {e}", dir.join("sweep.toml").display()))?;
+    let d = Definition::from_toml(&def_text, "sweep.toml")?;
+    let csv = dir.join("cases.csv");
+    let text =
+        std::fs::read_to_string(&csv).map_err(|e| format!("cannot read {}: {e}", csv.display()))?;
+    let frame = Frame::from_csv(&text, &csv.display().to_string())?;
+    let figures = figures(&d, &frame);
+    let plots = dir.join("plots");
+    std::fs::create_dir_all(&plots)
+        .map_err(|e| format!("cannot create {}: {e}", plots.display()))?;
+    let mut names = Vec::new();
+    for (stem, f) in &figures {
+        crate::output::write_figure(&plots, stem, f).map_err(|e| e.to_string())?;
+        names.push(format!("plots/{stem}.svg"));
+        names.push(format!("plots/{stem}.png"));
+    }
+    write_atomic(dir, "report.html", html(&d, &frame, &figures).as_bytes())
+        .map_err(|e| e.to_string())?;
+    Ok(names)
+}
+
+/// How an output is shown: scale and unit from its name's suffix.
+fn shown(name: &str) -> (f64, String) {
+    if let Some(q) = name.strip_suffix("_n") {
+        (1e-3, format!("{}, kN", q.replace('_', " ")))
+    } else if let Some(q) = name.strip_suffix("_m") {
+        if name.contains("displacement") || name.contains("depth") {
+            (1e3, format!("{}, mm", q.replace('_', " ")))
+        } else {
+            (1.0, format!("{}, m", q.replace('_', " ")))
+        }
+    } else if let Some(q) = name.strip_suffix("_hz") {
+        (1.0, format!("{}, Hz", q.replace('_', " ")))
+    } else if let Some(q) = name.strip_suffix("_n_s") {
+        (1.0, format!("{}, N s", q.replace('_', " ")))
+    } else if let Some(q) = name.strip_suffix("_s") {
+        (1e3, format!("{}, ms", q.replace('_', " ")))
+    } else {
+        (1.0, name.replace('_', " "))
+    }
+}
+
+/// Each output against the first numeric axis (with more than one value), one line per
+/// combination of the other axes.
+pub fn figures(d: &Definition, f: &Frame) -> Vec<(String, Figure)> {
+    let axis_cols: Vec<String> = d
+        .axes
+        .iter()
+        .map(|a| vtrack_sweep::table::axis_column(&a.key))
+        .collect();
+    let distinct = |c: &str| -> usize {
+        match f.column(c) {
+            Some(Column::Num(v)) => {
+                let mut u: Vec<u64> = v.iter().map(|x| x.to_bits()).collect();
+                u.sort();
+                u.dedup();
+                u.len()
+            }
+            Some(Column::Text(v)) => {
+                let mut u = v.clone();
+                u.sort();
+                u.dedup();
+                u.len()
+            }
+            None => 0,
+        }
+    };
+    let Some(x_col) = axis_cols
+        .iter()
+        .find(|c| f.numbers(c).is_some() && distinct(c) > 1)
+        .cloned()
+    else {
+        return Vec::new();
+    };
+    let others: Vec<&String> = axis_cols
+        .iter()
+        .filter(|c| **c != x_col && distinct(c) > 1)
+        .collect();
+    let xs = f.numbers(&x_col).unwrap_or(&[]);
+    let ok: Vec<bool> = match f.column("status") {
+        Some(Column::Text(s)) => s.iter().map(|s| s == "ok").collect(),
+        _ => vec![true; f.rows()],
+    };
+    let label_of = |i: usize| -> String {
+        others
+            .iter()
+            .map(|c| match f.column(c) {
+                Some(Column::Num(v)) => format!("{c} = {}", v[i]),
+                Some(Column::Text(v)) => format!("{c} = {}", v[i]),
+                None => String::new(),
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut groups: Vec<(String, Vec<usize>)> = Vec::new();
+    for i in 0..f.rows() {
+        if !ok[i] {
+            continue;
+        }
+        let l = label_of(i);
+        match groups.iter_mut().find(|g| g.0 == l) {
+            Some(g) => g.1.push(i),
+            None => groups.push((l, vec![i])),
+        }
+    }
+    groups.truncate(MAX_LINES);
+    let plots: Vec<String> = if d.plots.is_empty() {
+        DEFAULT_PLOTS.iter().map(|s| s.to_string()).collect()
+    } else {
+        d.plots.clone()
+    };
+    let xlabel = x_col.clone();
+    let mut out = Vec::new();
+    for y_col in plots {
+        let Some(ys) = f.numbers(&y_col) else {
+            continue;
+        };
+        let (ys_scale, ylabel) = shown(&y_col);
+        let mut fig = Figure::new(&format!("{ylabel} against {x_col}"), &xlabel, &ylabel);
+        for (label, idx) in &groups {
+            let mut pts: Vec<(f64, f64)> = idx
+                .iter()
+                .filter(|&&i| ys[i].is_finite() && xs[i].is_finite())
+                .map(|&i| (xs[i], ys[i] * ys_scale))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if pts.is_empty() {
+                continue;
+            }
+            let (x, y) = pts.into_iter().unzip();
+            fig = fig.line(if label.is_empty() { "all cases" } else { label }, x, y);
+        }
+        if !fig.series.is_empty() {
+            out.push((format!("{y_col}_vs_{}", x_col.replace('.', "_")), fig));
+        }
+    }
+    out
+}
+
+/// Most rows shown in the report's table (the whole table is cases.csv).
+const REPORT_ROWS: usize = 500;
+
+fn html(d: &Definition, f: &Frame, figures: &[(String, Figure)]) -> String {
+    let mut h = String::new();
+    h.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>vtrack sweep</title>\n");
+    h.push_str(STYLE);
+    h.push_str("</head><body>\n");
+    let _ = writeln!(h, "<h1>vtrack sweep</h1>\n<p>{}</p>", esc(&d.title));
+    let status = match f.column("status") {
+        Some(Column::Text(s)) => s.clone(),
+        _ => Vec::new(),
+    };
+    let count = |k: &str| status.iter().filter(|s| *s == k).count();
+    let _ = writeln!(
+        h,
+        "<p>{} cases: {} ok, {} failed, {} invalid.</p>",
+        status.len(),
+        count("ok"),
+        count("failed"),
+        count("invalid")
+    );
+    for n in &d.notes {
+        let _ = writeln!(h, "<p><strong>Note:</strong> {}</p>", esc(n));
+    }
+    h.push_str("<h2>Dependencies</h2>\n");
+    for (_, fig) in figures {
+        let _ = writeln!(h, "<figure>{}</figure>", fig.to_svg());
+    }
+    h.push_str("<h2>Cases</h2>\n<table>\n<tr>");
+    let shown_cols: Vec<&(String, Column)> = f
+        .columns
+        .iter()
+        .filter(|(n, _)| n != "case_id" && n != "error")
+        .take(14)
+        .collect();
+    for (n, _) in &shown_cols {
+        let _ = write!(h, "<th>{}</th>", esc(n));
+    }
+    h.push_str("</tr>\n");
+    for i in 0..f.rows().min(REPORT_ROWS) {
+        h.push_str("<tr>");
+        for (_, c) in &shown_cols {
+            let cell = match c {
+                Column::Num(v) if v[i].is_nan() => "–".to_string(),
+                Column::Num(v) => format!("{:.6}", v[i])
+                    .trim_end_matches('0')
+                    .trim_end_matches('.')
+                    .to_string(),
+                Column::Text(v) => v[i].clone(),
+            };
+            let _ = write!(h, "<td>{}</td>", esc(&cell));
+        }
+        h.push_str("</tr>\n");
+    }
+    h.push_str("</table>\n");
+    if f.rows() > REPORT_ROWS {
+        let _ = writeln!(
+            h,
+            "<p>The first {REPORT_ROWS} of {} cases; all are in cases.csv.</p>",
+            f.rows()
+        );
+    }
+    let errors: Vec<(String, String)> = match (f.column("case_index"), f.column("error")) {
+        (Some(Column::Num(ix)), Some(Column::Text(e))) => ix
+            .iter()
+            .zip(e)
+            .filter(|(_, e)| !e.is_empty())
+            .map(|(i, e)| (format!("{i}"), e.clone()))
+            .collect(),
+        _ => Vec::new(),
+    };
+    if !errors.is_empty() {
+        h.push_str(
+            "<h2>Failed and invalid cases</h2>\n<table><tr><th>case</th><th>error</th></tr>\n",
+        );
+        for (i, e) in errors.iter().take(REPORT_ROWS) {
+            let _ = writeln!(h, "<tr><td>{}</td><td>{}</td></tr>", esc(i), esc(e));
+        }
+        h.push_str("</table>\n");
+    }
+    let _ = writeln!(
+        h,
+        "<h2>Sweep definition</h2>\n<pre>{}</pre>",
+        esc(&d.to_toml())
+    );
+    h.push_str("</body></html>\n");
+    h
+}

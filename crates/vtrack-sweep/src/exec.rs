@@ -1,0 +1,407 @@
+//! Running a sweep: every case prepared and validated first, then run on worker threads, each
+//! finished case committed atomically as `cases/INDEX-ID.json` the moment it ends. A sweep
+//! started again with the same definition skips the cases already committed (whatever killed
+//! it, SIGKILL included), so no finished case is ever computed twice; a case that fails is
+//! committed with its error and the sweep goes on. The table is assembled from the committed
+//! cases, in plan order.
+
+use crate::case::{self, Case};
+use crate::definition::{Definition, ImpactPosition, Keep, Mode};
+use crate::plan::{self, AxisValue, CaseSpec};
+use crate::record::{outputs, Recorder};
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, HashSet};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+use vtrack_core::{simulate, Config, Record, RunOptions};
+use vtrack_io::run_dir;
+
+/// A committed case: its inputs, status and outputs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    pub index: usize,
+    pub id: String,
+    /// `ok`, `failed` (the run diverged) or `invalid` (the configuration is).
+    pub status: String,
+    pub error: String,
+    pub inputs: Vec<(String, Input)>,
+    /// Outputs by name (absent where the run has no such quantity).
+    pub outputs: BTreeMap<String, Option<f64>>,
+}
+
+/// An axis value as stored.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Input {
+    Num(f64),
+    Text(String),
+}
+
+impl From<&AxisValue> for Input {
+    fn from(v: &AxisValue) -> Self {
+        match v {
+            AxisValue::Num(x) => Input::Num(*x),
+            AxisValue::Text(s) => Input::Text(s.clone()),
+        }
+    }
+}
+
+/// A sweep ready to run: its definition, base case and every case prepared.
+pub struct Sweep {
+    pub definition: Definition,
+    pub base: Config,
+    pub cases: Vec<Result<Case, (CaseSpec, String)>>,
+}
+
+impl Sweep {
+    /// Expands and prepares every case (an invalid one is kept with its error).
+    pub fn new(definition: Definition, base: Config) -> Result<Sweep, String> {
+        if definition.axes.is_empty() {
+            return Err("the sweep has no [[axis]]".into());
+        }
+        let specs = plan::expand(&definition)?;
+        let cases = specs
+            .into_iter()
+            .map(|s| case::prepare(&base, &definition, &s).map_err(|e| (s, e)))
+            .collect();
+        Ok(Sweep {
+            definition,
+            base,
+            cases,
+        })
+    }
+
+    /// The cases that are invalid, as "case N (key = value, ...): error".
+    pub fn invalid(&self) -> Vec<String> {
+        self.cases
+            .iter()
+            .filter_map(|c| c.as_ref().err())
+            .map(|(s, e)| format!("case {} ({}): {e}", s.index, describe(s)))
+            .collect()
+    }
+}
+
+fn describe(s: &CaseSpec) -> String {
+    s.values
+        .iter()
+        .map(|(k, v)| format!("{k} = {v}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// How a sweep is run.
+#[derive(Clone, Debug)]
+pub struct Options {
+    pub jobs: usize,
+    /// Run only the K-th (1-based) of N disjoint parts: the cases with index ≡ K−1 mod N.
+    pub shard: Option<(usize, usize)>,
+    /// Raised to stop after the running cases.
+    pub stop: Arc<AtomicBool>,
+}
+
+/// Where a running sweep stands, for a progress bar.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Status {
+    pub total: usize,
+    /// Committed before this run started (resumed).
+    pub resumed: usize,
+    pub done: usize,
+    pub failed: usize,
+    pub elapsed: Duration,
+}
+
+/// What a finished (or stopped) sweep did.
+#[derive(Clone, Copy, Debug)]
+pub struct Outcome {
+    pub status: Status,
+    pub stopped: bool,
+}
+
+const CASES: &str = "cases";
+
+fn case_file(index: usize, id: &str) -> String {
+    format!("{index:06}-{id}.json")
+}
+
+/// The ids of the cases committed in `dir`.
+pub fn committed(dir: &Path) -> HashSet<String> {
+    let mut ids = HashSet::new();
+    if let Ok(rd) = std::fs::read_dir(dir.join(CASES)) {
+        for e in rd.flatten() {
+            let n = e.file_name().to_string_lossy().into_owned();
+            if let Some(stem) = n.strip_suffix(".json") {
+                if let Some((_, id)) = stem.split_once('-') {
+                    ids.insert(id.to_string());
+                }
+            }
+        }
+    }
+    ids
+}
+
+/// Runs the sweep into `dir` (created), calling `progress` about five times a second.
+pub fn run(
+    sweep: &Sweep,
+    dir: &Path,
+    options: &Options,
+    progress: &(dyn Fn(&Status) + Sync),
+) -> Result<Outcome, String> {
+    let cases_dir = dir.join(CASES);
+    std::fs::create_dir_all(&cases_dir)
+        .map_err(|e| format!("cannot create {}: {e}", cases_dir.display()))?;
+    run_dir::write_atomic(dir, "sweep.toml", sweep.definition.to_toml().as_bytes())
+        .map_err(|e| e.to_string())?;
+    let done_ids = committed(dir);
+    let in_shard = |i: usize| options.shard.is_none_or(|(k, n)| i % n == k - 1);
+    let mut todo = Vec::new();
+    let mut status = Status::default();
+    for (i, c) in sweep.cases.iter().enumerate() {
+        if !in_shard(i) {
+            continue;
+        }
+        status.total += 1;
+        let id = match c {
+            Ok(case) => case.id.clone(),
+            Err((s, _)) => invalid_id(s),
+        };
+        if done_ids.contains(&id) {
+            status.resumed += 1;
+        } else {
+            todo.push(i);
+        }
+    }
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let failed = AtomicUsize::new(0);
+    let first_error: Mutex<Option<String>> = Mutex::new(None);
+    let t0 = Instant::now();
+    let jobs = options.jobs.max(1).min(todo.len().max(1));
+    let workers_left = AtomicUsize::new(jobs);
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| {
+                loop {
+                    if options.stop.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&i) = todo.get(k) else { break };
+                    let row = run_one(sweep, i, dir);
+                    if row.status != "ok" {
+                        failed.fetch_add(1, Ordering::Relaxed);
+                    }
+                    let name = case_file(row.index, &row.id);
+                    let text = serde_json::to_string_pretty(&row).unwrap_or_default();
+                    if let Err(e) = run_dir::write_atomic(&cases_dir, &name, text.as_bytes()) {
+                        let mut fe = first_error.lock().unwrap_or_else(|p| p.into_inner());
+                        fe.get_or_insert(e.to_string());
+                        options.stop.store(true, Ordering::Relaxed);
+                        break;
+                    }
+                    done.fetch_add(1, Ordering::Relaxed);
+                }
+                workers_left.fetch_sub(1, Ordering::Relaxed);
+            });
+        }
+        loop {
+            let mut s = status;
+            s.done = done.load(Ordering::Relaxed);
+            s.failed = failed.load(Ordering::Relaxed);
+            s.elapsed = t0.elapsed();
+            progress(&s);
+            if workers_left.load(Ordering::Relaxed) == 0 {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(200));
+        }
+    });
+    if let Some(e) = first_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e);
+    }
+    status.done = done.load(Ordering::Relaxed);
+    status.failed = failed.load(Ordering::Relaxed);
+    status.elapsed = t0.elapsed();
+    let stopped = status.done < todo.len();
+    write_tables(sweep, dir)?;
+    Ok(Outcome { status, stopped })
+}
+
+/// The id of an invalid case (no configuration to hash): its values.
+fn invalid_id(s: &CaseSpec) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in format!("invalid {} {}", s.index, describe(s)).bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Runs case `i` of the sweep (placing its peak when asked) and returns its row.
+pub fn run_one(sweep: &Sweep, i: usize, dir: &Path) -> Row {
+    let t0 = Instant::now();
+    let (spec, case) = match &sweep.cases[i] {
+        Ok(c) => (&c.spec, c),
+        Err((s, e)) => {
+            return Row {
+                index: s.index,
+                id: invalid_id(s),
+                status: "invalid".into(),
+                error: e.clone(),
+                inputs: s
+                    .values
+                    .iter()
+                    .map(|(k, v)| (k.clone(), v.into()))
+                    .collect(),
+                outputs: BTreeMap::new(),
+            }
+        }
+    };
+    let d = &sweep.definition;
+    let keep_all = d.keep == Keep::All;
+    let options = RunOptions {
+        record: if keep_all {
+            Record::Full
+        } else {
+            Record::Summary
+        },
+        label: Some(format!("sweep case {}", spec.index)),
+        ..RunOptions::default()
+    };
+    let mut current = case.clone();
+    let mut runs = 0;
+    let result = loop {
+        runs += 1;
+        let mut rec = Recorder::default();
+        let r = match simulate(&current.config, &options, &mut rec) {
+            Ok(r) => r,
+            Err(e) => break Err(e.to_string()),
+        };
+        // Place the peak: shift the run by the measured offset of the largest impact.
+        let shift = match (
+            d.mode,
+            d.impact_position,
+            current.placement,
+            r.summary.largest_impact(),
+        ) {
+            (Mode::Impact, ImpactPosition::Peak, Some(p), Some(big)) if runs < 3 => {
+                let a = current.config.track.sleeper_spacing;
+                let off = big.x_m - p.target_x;
+                (off.abs() > 0.01 * a).then_some(off)
+            }
+            _ => None,
+        };
+        match shift {
+            Some(off) => {
+                let mut cfg = current.config.config().clone();
+                let x0 = cfg.vehicle.start_position.unwrap_or(0.0);
+                cfg.vehicle.start_position = Some(x0 - off);
+                match cfg.validate() {
+                    Ok(v) => current.config = v,
+                    Err(e) => break Err(e.to_string()),
+                }
+            }
+            None => break Ok((r, rec)),
+        }
+    };
+    let inputs = spec
+        .values
+        .iter()
+        .map(|(k, v)| (k.clone(), v.into()))
+        .collect();
+    match result {
+        Ok((r, rec)) => {
+            if keep_all {
+                let folder = dir.join(CASES).join(&case.id);
+                let toml = vtrack_io::load::commented_toml(&current.config, "sweep case");
+                let _ = run_dir::begin(&folder).and_then(|_| {
+                    run_dir::write_results(&folder, &r, &toml, run_dir::TableFormat::Csv)
+                });
+            }
+            Row {
+                index: spec.index,
+                id: case.id.clone(),
+                status: "ok".into(),
+                error: String::new(),
+                inputs,
+                outputs: outputs(&current, &r, &rec, runs, t0.elapsed().as_secs_f64()),
+            }
+        }
+        Err(e) => Row {
+            index: spec.index,
+            id: case.id.clone(),
+            status: "failed".into(),
+            error: e,
+            inputs,
+            outputs: BTreeMap::new(),
+        },
+    }
+}
+
+/// The committed rows of `dir` that belong to this sweep's plan, in plan order.
+pub fn rows(sweep: &Sweep, dir: &Path) -> Result<Vec<Row>, String> {
+    let wanted: HashSet<String> = sweep
+        .cases
+        .iter()
+        .map(|c| match c {
+            Ok(c) => c.id.clone(),
+            Err((s, _)) => invalid_id(s),
+        })
+        .collect();
+    let mut out = Vec::new();
+    let Ok(rd) = std::fs::read_dir(dir.join(CASES)) else {
+        return Ok(out);
+    };
+    let mut files: Vec<PathBuf> = rd
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    for p in files {
+        let text =
+            std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+        let row: Row = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?;
+        if wanted.contains(&row.id) {
+            out.push(row);
+        }
+    }
+    out.sort_by_key(|r| r.index);
+    out.dedup_by_key(|r| r.index);
+    Ok(out)
+}
+
+/// Writes `cases.csv` and `cases.parquet` from the committed rows.
+pub fn write_tables(sweep: &Sweep, dir: &Path) -> Result<(), String> {
+    let rows = rows(sweep, dir)?;
+    let frame = crate::table::frame(&sweep.definition, &rows);
+    run_dir::write_atomic(dir, "cases.csv", frame.to_csv().as_bytes())
+        .map_err(|e| e.to_string())?;
+    let meta = [
+        ("vtrack.version", env!("CARGO_PKG_VERSION").to_string()),
+        ("vtrack.sweep", sweep.definition.to_toml()),
+    ];
+    let pq = frame.to_parquet(&meta)?;
+    run_dir::write_atomic(dir, "cases.parquet", &pq).map_err(|e| e.to_string())
+}
+
+/// Joins the committed cases of several folders (shards of one sweep) into `out`.
+pub fn merge(sweep: &Sweep, parts: &[PathBuf], out: &Path) -> Result<usize, String> {
+    let cases_dir = out.join(CASES);
+    std::fs::create_dir_all(&cases_dir)
+        .map_err(|e| format!("cannot create {}: {e}", cases_dir.display()))?;
+    run_dir::write_atomic(out, "sweep.toml", sweep.definition.to_toml().as_bytes())
+        .map_err(|e| e.to_string())?;
+    let mut n = 0;
+    for p in parts {
+        for row in rows(sweep, p)? {
+            let text = serde_json::to_string_pretty(&row).unwrap_or_default();
+            run_dir::write_atomic(&cases_dir, &case_file(row.index, &row.id), text.as_bytes())
+                .map_err(|e| e.to_string())?;
+            n += 1;
+        }
+    }
+    write_tables(sweep, out)?;
+    Ok(n)
+}
