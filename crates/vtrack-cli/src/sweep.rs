@@ -269,7 +269,8 @@ pub fn figures(d: &Definition, f: &Frame) -> Vec<(String, Figure)> {
             continue;
         };
         let (ys_scale, ylabel) = shown(&y_col);
-        let mut fig = Figure::new(&format!("{ylabel} against {x_col}"), &xlabel, &ylabel);
+        let quantity = ylabel.split(", ").next().unwrap_or(&ylabel);
+        let mut fig = Figure::new(&format!("{quantity} against {x_col}"), &xlabel, &ylabel);
         for (label, idx) in &groups {
             let mut pts: Vec<(f64, f64)> = idx
                 .iter()
@@ -316,8 +317,8 @@ fn html(d: &Definition, f: &Frame, figures: &[(String, Figure)]) -> String {
         let _ = writeln!(h, "<p><strong>Note:</strong> {}</p>", esc(n));
     }
     h.push_str("<h2>Dependencies</h2>\n");
-    for (_, fig) in figures {
-        let _ = writeln!(h, "<figure>{}</figure>", fig.to_svg());
+    for (stem, fig) in figures {
+        let _ = writeln!(h, "<figure id=\"{stem}\">{}</figure>", fig.to_svg());
     }
     h.push_str("<h2>Cases</h2>\n<table>\n<tr>");
     let shown_cols: Vec<&(String, Column)> = f

@@ -1,4 +1,4 @@
-//! `report.html` and `compare.html` in a real browser (headless Chromium): the pages load
+//! `report.html` (of a run and of a sweep) and `compare.html` in a real browser (headless Chromium): the pages load
 //! without errors and without fetching anything, and every plot is laid out at full size and
 //! actually painted.
 //!
@@ -264,4 +264,7 @@ fn report_and_comparison_pages_render_in_chromium() {
     common::ok(&common::vtrack(&["compare", "a", "b", "--out", "cmp"], &d));
     probe(&exe, &d.join("a"), "report.html", 11);
     probe(&exe, &d.join("cmp"), "compare.html", 5);
+    // The sweep report: the smoke preset's one dependency plot.
+    common::ok(&common::vtrack(&["sweep", "--preset", "smoke", "--out", "sw"], &d));
+    probe(&exe, &d.join("sw"), "report.html", 1);
 }

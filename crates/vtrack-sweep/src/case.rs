@@ -63,6 +63,8 @@ pub fn prepare(base: &Config, d: &Definition, spec: &CaseSpec) -> Result<Case, S
             continue;
         }
         let value = match v {
+            // A whole number can set a count (contact.points) as well as a real field.
+            AxisValue::Num(x) if x.fract() == 0.0 && x.abs() < 9e15 => Value::I64(*x as i64),
             AxisValue::Num(x) => Value::F64(*x),
             AxisValue::Text(s) => Value::String(s.clone()),
         };
