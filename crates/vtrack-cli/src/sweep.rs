@@ -320,7 +320,8 @@ fn html(d: &Definition, f: &Frame, figures: &[(String, Figure)]) -> String {
     for (stem, fig) in figures {
         let _ = writeln!(h, "<figure id=\"{stem}\">{}</figure>", fig.to_svg());
     }
-    h.push_str("<h2>Cases</h2>\n<table>\n<tr>");
+    // The table scrolls on its own: the page keeps the window's width.
+    h.push_str("<h2>Cases</h2>\n<div style=\"overflow-x:auto\"><table>\n<tr>");
     let shown_cols: Vec<&(String, Column)> = f
         .columns
         .iter()
@@ -346,7 +347,7 @@ fn html(d: &Definition, f: &Frame, figures: &[(String, Figure)]) -> String {
         }
         h.push_str("</tr>\n");
     }
-    h.push_str("</table>\n");
+    h.push_str("</table></div>\n");
     if f.rows() > REPORT_ROWS {
         let _ = writeln!(
             h,

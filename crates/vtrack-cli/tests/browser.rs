@@ -265,6 +265,9 @@ fn report_and_comparison_pages_render_in_chromium() {
     probe(&exe, &d.join("a"), "report.html", 11);
     probe(&exe, &d.join("cmp"), "compare.html", 5);
     // The sweep report: the smoke preset's one dependency plot.
-    common::ok(&common::vtrack(&["sweep", "--preset", "smoke", "--out", "sw"], &d));
+    common::ok(&common::vtrack(
+        &["sweep", "--preset", "smoke", "--out", "sw"],
+        &d,
+    ));
     probe(&exe, &d.join("sw"), "report.html", 1);
 }

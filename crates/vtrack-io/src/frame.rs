@@ -34,6 +34,10 @@ impl Column {
     fn cell(&self, i: usize) -> String {
         match self {
             Column::Num(v) if v[i].is_nan() => String::new(),
+            // Whole numbers (indices, counts, most axis values) as integers.
+            Column::Num(v) if v[i].fract() == 0.0 && v[i].abs() < 1e15 => {
+                format!("{}", v[i] as i64)
+            }
             Column::Num(v) => crate::table::num(v[i]),
             Column::Text(v) => v[i].clone(),
         }

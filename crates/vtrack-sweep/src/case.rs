@@ -31,6 +31,12 @@ pub const DERIVED_KEYS: &[(&str, &str)] = &[
 /// reference track decays within about two of its 60-100 Hz periods).
 pub const DECAY_TIME: f64 = 0.015;
 
+/// Rolling time before the flat's leading edge reaches the rail in impact mode, s: the start
+/// from static equilibrium sets off a transient of the moving load, and after 50 ms the peak
+/// is within 0.25 % of that after 150 ms (measured at 30 and 70 km/h, 60 and 120 mm flats;
+/// 20 ms left 0.4 %, a fixed bay plus a flat length 1 %).
+pub const RUN_UP_TIME: f64 = 0.05;
+
 /// Where an impact-mode case strikes, and how it was placed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Placement {
@@ -94,7 +100,7 @@ pub fn prepare(base: &Config, d: &Definition, spec: &CaseSpec) -> Result<Case, S
         set_flat(&mut cfg, d.flat_relation, length, depth)?;
     }
     let placement = match d.mode {
-        Mode::Impact => Some(place_impact(&mut cfg, d.impacts, fraction, 0.0)?),
+        Mode::Impact => Some(place_impact(&mut cfg, d.impacts, fraction, d.run_up_time)?),
         Mode::Run => {
             if derived.iter().any(|(k, _)| *k == "impact_bay_fraction") {
                 return Err("impact_bay_fraction needs mode = \"impact\"".into());
@@ -183,9 +189,10 @@ pub fn flat_size(cfg: &Config) -> Option<(f64, f64)> {
 }
 
 /// Places the first flat's impact at `fraction` of a bay (MODEL.md §10: the flat at material
-/// angle ψ_c reaches the contact when Ω t = ψ_c): the wheel starts one bay plus a flat length
-/// before the flat's passage, at least four bays and half a window from the rail's start;
-/// `shift` moves the whole run along the rail (the correction of [`ImpactPosition::Peak`]).
+/// angle ψ_c reaches the contact when Ω t = ψ_c): the wheel starts [`RUN_UP_TIME`] of rolling
+/// (at least 5 cm) before the flat's leading edge reaches the rail, at least four bays and half
+/// a window from the rail's start (the correction of [`ImpactPosition::Peak`] then moves the
+/// start).
 /// The duration covers `impacts` passages and the decay of the last; the track is lengthened
 /// when the run needs it.
 ///
@@ -194,8 +201,11 @@ pub fn place_impact(
     cfg: &mut Config,
     impacts: usize,
     fraction: f64,
-    shift: f64,
+    run_up_time: f64,
 ) -> Result<Placement, String> {
+    if !(run_up_time.is_finite() && (0.0..=1.0).contains(&run_up_time)) {
+        return Err(format!("run_up_time = {run_up_time}: allowed [0, 1] s"));
+    }
     if !(fraction.is_finite() && (0.0..=1.0).contains(&fraction)) {
         return Err(format!("impact_bay_fraction = {fraction}: allowed [0, 1]"));
     }
@@ -213,7 +223,10 @@ pub fn place_impact(
     let (l, _) = flat_size(cfg)
         .ok_or("impact mode needs a flat as wheel.defects[0] (chord, haversine or shallow)")?;
     let a = cfg.track.sleeper_spacing;
-    let run_up = a + l;
+    let v_run = cfg.vehicle.speed();
+    // The flat's leading edge reaches the rail after `run_up_time` of rolling (see
+    // RUN_UP_TIME), and never closer than 5 cm to the start.
+    let run_up = 0.5 * l + (0.5 * l + 0.05).max(v_run * run_up_time);
     if !(r.is_finite() && r > 0.0 && run_up < TAU * r) {
         return Err(format!("wheel.nominal_radius = {r}: the run-up of {run_up:.3} m must be shorter than a revolution"));
     }
@@ -222,7 +235,7 @@ pub fn place_impact(
     let k = (margin / a).ceil();
     let sleeper_x = k * a;
     let target_x = sleeper_x + fraction * a;
-    let x0 = target_x - run_up - shift;
+    let x0 = target_x - run_up;
     let revolution = TAU * r;
     let t_end = (run_up + (impacts - 1) as f64 * revolution + l) / v + DECAY_TIME;
     let x_end = x0 + v * t_end;
@@ -302,7 +315,7 @@ mod tests {
     fn the_placed_flat_centre_passes_at_the_requested_bay_fraction() {
         for f in [0.0, 0.25, 0.5, 0.9] {
             let mut c = base();
-            let p = place_impact(&mut c, 1, f, 0.0).unwrap();
+            let p = place_impact(&mut c, 1, f, RUN_UP_TIME).unwrap();
             let v = c.vehicle.speed();
             let psi = match c.wheel.defects[0] {
                 WheelDefect::ChordFlat { centre_angle, .. } => centre_angle,

@@ -58,7 +58,8 @@ pub enum Keep {
 #[serde(rename_all = "kebab-case")]
 pub enum ImpactPosition {
     /// The peak contact force lands at the requested bay fraction: the case is placed by the
-    /// flat's geometry, run, and shifted by the measured offset of the peak (up to three runs).
+    /// flat's geometry, a coarse pilot run (Δt ≥ 2e-5 s, NP ≤ 201) measures the peak's offset,
+    /// and the case runs shifted by it (corrected once more if still over 1 % of a bay).
     #[default]
     Peak,
     /// The flat's centre reaches the contact at the requested bay fraction (one run).
@@ -138,6 +139,10 @@ pub struct Definition {
     pub impact_bay_fraction: f64,
     #[serde(default)]
     pub impact_position: ImpactPosition,
+    /// Rolling time before the flat reaches the rail in impact mode, s (the start transient
+    /// of the moving load decays over it).
+    #[serde(default = "run_up_time")]
+    pub run_up_time: f64,
     #[serde(default)]
     pub flat_relation: FlatRelation,
     #[serde(default)]
@@ -159,6 +164,10 @@ pub struct Definition {
     pub notes: Vec<String>,
     #[serde(default, rename = "axis")]
     pub axes: Vec<Axis>,
+}
+
+fn run_up_time() -> f64 {
+    crate::case::RUN_UP_TIME
 }
 
 fn one_u64() -> u64 {

@@ -121,6 +121,11 @@ pub struct Outcome {
 
 const CASES: &str = "cases";
 
+/// Time step and contact points of the pilot run that places an impact-mode case's peak: the
+/// peak's offset from the flat's geometric placement is a few millimetres coarser there.
+const PILOT_TIME_STEP: f64 = 2e-5;
+const PILOT_POINTS: usize = 201;
+
 fn case_file(index: usize, id: &str) -> String {
     format!("{index:06}-{id}.json")
 }
@@ -271,6 +276,32 @@ pub fn run_one(sweep: &Sweep, i: usize, dir: &Path) -> Row {
     };
     let mut current = case.clone();
     let mut runs = 0;
+    // Placing the peak: a coarse pilot run measures where the peak lands relative to the
+    // flat's geometric placement, and the case is shifted by that offset before its own run
+    // (the loop below corrects once more if the offset still exceeds 1 % of a bay).
+    if let (Mode::Impact, ImpactPosition::Peak, Some(p)) =
+        (d.mode, d.impact_position, current.placement)
+    {
+        let mut pilot = current.config.config().clone();
+        pilot.simulation.time_step = pilot.simulation.time_step.max(PILOT_TIME_STEP);
+        pilot.contact.points = pilot.contact.points.min(PILOT_POINTS);
+        let pilot_options = RunOptions {
+            record: Record::Summary,
+            ..RunOptions::default()
+        };
+        if let Ok(v) = pilot.validate() {
+            runs += 1;
+            let r = simulate(&v, &pilot_options, &mut vtrack_core::observer::Silent);
+            if let Some(big) = r.as_ref().ok().and_then(|r| r.summary.largest_impact()) {
+                let mut cfg = current.config.config().clone();
+                let x0 = cfg.vehicle.start_position.unwrap_or(0.0);
+                cfg.vehicle.start_position = Some(x0 - (big.x_m - p.target_x));
+                if let Ok(v) = cfg.validate() {
+                    current.config = v;
+                }
+            }
+        }
+    }
     let result = loop {
         runs += 1;
         let mut rec = Recorder::default();
@@ -285,7 +316,7 @@ pub fn run_one(sweep: &Sweep, i: usize, dir: &Path) -> Row {
             current.placement,
             r.summary.largest_impact(),
         ) {
-            (Mode::Impact, ImpactPosition::Peak, Some(p), Some(big)) if runs < 3 => {
+            (Mode::Impact, ImpactPosition::Peak, Some(p), Some(big)) if runs < 4 => {
                 let a = current.config.track.sleeper_spacing;
                 let off = big.x_m - p.target_x;
                 (off.abs() > 0.01 * a).then_some(off)
