@@ -45,16 +45,14 @@ fn main() {
     }
     // Where the time of a case goes: set-up (model build, tread tabulation, factorisation,
     // statics) against the whole simulate call, for the slowest and fastest speed.
-    for c in sweep
-        .cases
-        .iter()
-        .flatten()
-        .filter(|c| {
-            let v = c.config.vehicle.speed_kmh;
-            v == 10.0 || v == 120.0
-        })
-        .take(2)
-    {
+    let first_at = |v: f64| {
+        sweep
+            .cases
+            .iter()
+            .flatten()
+            .find(|c| c.config.vehicle.speed_kmh == v)
+    };
+    for c in [10.0, 120.0].into_iter().filter_map(first_at) {
         let t0 = Instant::now();
         let sim = vtrack_core::Simulation::new(&c.config).expect("statics");
         let setup = t0.elapsed().as_secs_f64();

@@ -243,6 +243,14 @@ fn invalid_id(s: &CaseSpec) -> String {
     format!("{h:016x}")
 }
 
+/// The first impact of the leading wheel's first flat: the one an impact-mode case places.
+fn first_impact(s: &vtrack_core::results::Summary) -> Option<&vtrack_core::results::Impact> {
+    s.impacts
+        .iter()
+        .filter(|i| i.wheel == 0 && i.defect == 0)
+        .min_by(|a, b| a.time_s.total_cmp(&b.time_s))
+}
+
 /// Runs case `i` of the sweep (placing its peak when asked) and returns its row.
 pub fn run_one(sweep: &Sweep, i: usize, dir: &Path) -> Row {
     let t0 = Instant::now();
@@ -292,7 +300,7 @@ pub fn run_one(sweep: &Sweep, i: usize, dir: &Path) -> Row {
         if let Ok(v) = pilot.validate() {
             runs += 1;
             let r = simulate(&v, &pilot_options, &mut vtrack_core::observer::Silent);
-            if let Some(big) = r.as_ref().ok().and_then(|r| r.summary.largest_impact()) {
+            if let Some(big) = r.as_ref().ok().and_then(|r| first_impact(&r.summary)) {
                 let mut cfg = current.config.config().clone();
                 let x0 = cfg.vehicle.start_position.unwrap_or(0.0);
                 cfg.vehicle.start_position = Some(x0 - (big.x_m - p.target_x));
@@ -314,7 +322,7 @@ pub fn run_one(sweep: &Sweep, i: usize, dir: &Path) -> Row {
             d.mode,
             d.impact_position,
             current.placement,
-            r.summary.largest_impact(),
+            first_impact(&r.summary),
         ) {
             (Mode::Impact, ImpactPosition::Peak, Some(p), Some(big)) if runs < 4 => {
                 let a = current.config.track.sleeper_spacing;
