@@ -41,6 +41,30 @@ fn write_sweep(d: &Path) {
     std::fs::write(d.join("s.toml"), SWEEP).unwrap();
 }
 
+/// Twelve cases at the sweep time step: long enough to be killed in the middle.
+const SWEEP_LONG: &str = r#"
+preset = "zygiene2015"
+set = ["simulation.time_step=1e-5", "contact.points=401"]
+mode = "impact"
+[[axis]]
+key = "vehicle.speed_kmh"
+values = [40, 80, 120]
+[[axis]]
+key = "flat.length_mm"
+values = [40, 60, 80, 100]
+"#;
+
+fn committed_json(cases: &Path) -> usize {
+    std::fs::read_dir(cases).map_or(0, |r| {
+        r.flatten()
+            .filter(|e| {
+                let n = e.file_name().to_string_lossy().into_owned();
+                n.ends_with(".json") && !n.starts_with('.')
+            })
+            .count()
+    })
+}
+
 #[test]
 fn a_sweep_writes_one_row_per_case_and_records_the_failing_one() {
     let d = scratch("sweep-basic");
@@ -127,7 +151,7 @@ fn csv_rows(text: &str) -> Vec<Vec<String>> {
 #[test]
 fn a_sweep_killed_with_sigkill_resumes_without_recomputing_a_finished_case() {
     let d = scratch("sweep-kill");
-    write_sweep(&d);
+    std::fs::write(d.join("s.toml"), SWEEP_LONG).unwrap();
     ok(&vtrack(
         &["sweep", "s.toml", "--out", "whole", "--jobs", "1"],
         &d,
@@ -141,8 +165,8 @@ fn a_sweep_killed_with_sigkill_resumes_without_recomputing_a_finished_case() {
         .unwrap();
     let cases = d.join("k/cases");
     let t0 = Instant::now();
-    // Wait for the two invalid cases and at least one run case to be committed.
-    while std::fs::read_dir(&cases).map_or(0, |r| r.count()) < 3 {
+    // Wait for three cases to be committed, then kill in the middle of the fourth.
+    while committed_json(&cases) < 3 {
         assert!(t0.elapsed() < Duration::from_secs(120), "no case committed");
         std::thread::sleep(Duration::from_millis(10));
     }
@@ -151,7 +175,10 @@ fn a_sweep_killed_with_sigkill_resumes_without_recomputing_a_finished_case() {
     let before: Vec<(String, std::time::SystemTime)> = std::fs::read_dir(&cases)
         .unwrap()
         .flatten()
-        .filter(|e| e.file_name().to_string_lossy().ends_with(".json"))
+        .filter(|e| {
+            let n = e.file_name().to_string_lossy().into_owned();
+            n.ends_with(".json") && !n.starts_with('.')
+        })
         .map(|e| {
             (
                 e.file_name().to_string_lossy().into_owned(),
@@ -159,7 +186,7 @@ fn a_sweep_killed_with_sigkill_resumes_without_recomputing_a_finished_case() {
             )
         })
         .collect();
-    assert!(before.len() >= 3 && before.len() < 6, "{}", before.len());
+    assert!(before.len() >= 3 && before.len() < 12, "{}", before.len());
     let text = ok(&vtrack(
         &["sweep", "s.toml", "--out", "k", "--jobs", "1"],
         &d,
