@@ -3,10 +3,8 @@
 //! where needed) and Parquet (DOUBLE and UTF-8 BYTE_ARRAY columns, PLAIN, uncompressed), which
 //! pandas reads with `read_csv` and `read_parquet`. A missing number (a failed case) is NaN.
 
-use parquet::basic::{Compression, ConvertedType, Encoding, Repetition};
+use parquet::basic::{ConvertedType, Repetition};
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType};
-use parquet::file::metadata::KeyValue;
-use parquet::file::properties::{EnabledStatistics, WriterProperties};
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
 use std::sync::Arc;
@@ -147,19 +145,7 @@ impl Frame {
             .with_fields(fields)
             .build()
             .map_err(err)?;
-        let props = WriterProperties::builder()
-            .set_compression(Compression::UNCOMPRESSED)
-            .set_dictionary_enabled(false)
-            .set_encoding(Encoding::PLAIN)
-            .set_statistics_enabled(EnabledStatistics::Chunk)
-            .set_created_by(format!("vtrack {}", env!("CARGO_PKG_VERSION")))
-            .set_key_value_metadata(Some(
-                metadata
-                    .iter()
-                    .map(|(k, v)| KeyValue::new(k.to_string(), v.clone()))
-                    .collect(),
-            ))
-            .build();
+        let props = crate::table::writer_properties(metadata);
         let mut buf = Vec::new();
         let mut w =
             SerializedFileWriter::new(&mut buf, Arc::new(schema), Arc::new(props)).map_err(err)?;

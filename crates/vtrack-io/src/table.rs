@@ -143,19 +143,7 @@ impl Table {
             .with_fields(fields)
             .build()
             .map_err(err)?;
-        let props = WriterProperties::builder()
-            .set_compression(Compression::UNCOMPRESSED)
-            .set_dictionary_enabled(false)
-            .set_encoding(Encoding::PLAIN)
-            .set_statistics_enabled(EnabledStatistics::Chunk)
-            .set_created_by(format!("vtrack {}", env!("CARGO_PKG_VERSION")))
-            .set_key_value_metadata(Some(
-                metadata
-                    .iter()
-                    .map(|(k, v)| KeyValue::new(k.to_string(), v.clone()))
-                    .collect(),
-            ))
-            .build();
+        let props = writer_properties(metadata);
         let mut buf = Vec::with_capacity(self.rows() * self.names.len() * 8 + 4096);
         let mut w =
             SerializedFileWriter::new(&mut buf, Arc::new(schema), Arc::new(props)).map_err(err)?;
@@ -240,6 +228,24 @@ impl Table {
         }
         Ok(Table { names, columns })
     }
+}
+
+/// vtrack's Parquet layout: PLAIN, uncompressed, no dictionary, chunk statistics, the creator
+/// and the given key-value metadata (every table and frame vtrack writes).
+pub(crate) fn writer_properties(metadata: &[(&str, String)]) -> WriterProperties {
+    WriterProperties::builder()
+        .set_compression(Compression::UNCOMPRESSED)
+        .set_dictionary_enabled(false)
+        .set_encoding(Encoding::PLAIN)
+        .set_statistics_enabled(EnabledStatistics::Chunk)
+        .set_created_by(format!("vtrack {}", env!("CARGO_PKG_VERSION")))
+        .set_key_value_metadata(Some(
+            metadata
+                .iter()
+                .map(|(k, v)| KeyValue::new(k.to_string(), v.clone()))
+                .collect(),
+        ))
+        .build()
 }
 
 /// Up to `n` values of one column chunk; `got` counts the records read.
