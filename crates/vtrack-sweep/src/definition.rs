@@ -35,7 +35,7 @@ pub enum Sampling {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Mode {
-    /// From static equilibrium through `impacts` passages of the flat of wheel.defects[0] to
+    /// From static equilibrium through `impacts` passages of the flat of `wheel.defects[0]` to
     /// the decay of the last impact, placed at `impact_bay_fraction` of a bay.
     #[default]
     Impact,
