@@ -116,7 +116,12 @@ pub fn run(
     shard: Option<(usize, usize)>,
     stop: Arc<AtomicBool>,
 ) -> Result<(String, bool), String> {
-    let options = Options { jobs, shard, stop };
+    let options = Options {
+        jobs,
+        shard,
+        stop,
+        ..Options::default()
+    };
     let outcome = vtrack_sweep::run(sweep, out, &options, &progress_line)?;
     if std::io::stderr().is_terminal() {
         let _ = write!(std::io::stderr(), "\r\x1b[2K");

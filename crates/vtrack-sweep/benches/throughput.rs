@@ -3,8 +3,6 @@
 //! (set-up and statics against stepping), measured on one case of each speed.
 //! `cargo bench -p vtrack-sweep` (set VTRACK_BENCH_PRESET to bench another preset).
 
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
 use std::time::Instant;
 use vtrack_sweep::{definition, Options, Sweep};
 
@@ -22,8 +20,7 @@ fn main() {
         let _ = std::fs::remove_dir_all(&dir);
         let opts = Options {
             jobs,
-            shard: None,
-            stop: Arc::new(AtomicBool::new(false)),
+            ..Options::default()
         };
         let t0 = Instant::now();
         let out = vtrack_sweep::run(&sweep, &dir, &opts, &|_| {}).expect("run");

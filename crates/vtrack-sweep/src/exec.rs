@@ -97,8 +97,25 @@ pub struct Options {
     pub jobs: usize,
     /// Run only the K-th (1-based) of N disjoint parts: the cases with index ≡ K−1 mod N.
     pub shard: Option<(usize, usize)>,
+    /// Run only these case indices (a batch of a distributed sweep).
+    pub indices: Option<Vec<usize>>,
+    /// Assemble cases.csv and cases.parquet at the end (off for the batches of a distributed
+    /// sweep, whose tables are assembled once when all batches are in).
+    pub write_tables: bool,
     /// Raised to stop after the running cases.
     pub stop: Arc<AtomicBool>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            jobs: 1,
+            shard: None,
+            indices: None,
+            write_tables: true,
+            stop: Arc::new(AtomicBool::new(false)),
+        }
+    }
 }
 
 /// Where a running sweep stands, for a progress bar.
@@ -159,7 +176,10 @@ pub fn run(
     run_dir::write_atomic(dir, "sweep.toml", sweep.definition.to_toml().as_bytes())
         .map_err(|e| e.to_string())?;
     let done_ids = committed(dir);
-    let in_shard = |i: usize| options.shard.is_none_or(|(k, n)| i % n == k - 1);
+    let in_shard = |i: usize| {
+        options.shard.is_none_or(|(k, n)| i % n == k - 1)
+            && options.indices.as_ref().is_none_or(|ix| ix.contains(&i))
+    };
     let mut todo = Vec::new();
     let mut status = Status::default();
     for (i, c) in sweep.cases.iter().enumerate() {
@@ -229,7 +249,9 @@ pub fn run(
     status.failed = failed.load(Ordering::Relaxed);
     status.elapsed = t0.elapsed();
     let stopped = status.done < todo.len();
-    write_tables(sweep, dir)?;
+    if options.write_tables {
+        write_tables(sweep, dir)?;
+    }
     Ok(Outcome { status, stopped })
 }
 

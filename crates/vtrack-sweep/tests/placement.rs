@@ -3,8 +3,6 @@
 //! three quarters of the bay, at a low and a high speed.
 
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
 use vtrack_sweep::{Definition, Options, Sweep};
 
 #[test]
@@ -33,8 +31,7 @@ fn the_peak_lands_within_two_percent_of_a_bay_of_the_requested_fraction() {
     let _ = std::fs::remove_dir_all(&dir);
     let opts = Options {
         jobs: 2,
-        shard: None,
-        stop: Arc::new(AtomicBool::new(false)),
+        ..Options::default()
     };
     vtrack_sweep::run(&s, &dir, &opts, &|_| {}).unwrap();
     let rows = vtrack_sweep::exec::rows(&s, &dir).unwrap();

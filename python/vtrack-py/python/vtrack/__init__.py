@@ -1,0 +1,195 @@
+"""vtrack: vertical impact of a damaged railway wheel on an uneven, discretely supported track.
+
+The full model of the `vtrack` command line, from Python: the same configuration (a plain
+dict of the TOML structure, overrides by dotted path), the same run entry, the same sweep
+engine and the same files. SI units everywhere; a name says the unit where it is not SI
+(``speed_kmh``).
+
+>>> import vtrack
+>>> run = vtrack.run("zygiene2015", set={"simulation.time_step": 1e-5})
+>>> run.summary["peak_contact_force_n"]              # N
+>>> run.timeseries.plot(x="time_s", y="contact_force_n")
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any, Dict, Iterable, Mapping, Optional, Union
+
+import numpy as np
+import pandas as pd
+
+from . import _vtrack
+from ._vtrack import ConfigError, DivergedError, VtrackError
+
+__version__ = _vtrack.__version__
+__all__ = [
+    "ConfigError",
+    "DivergedError",
+    "VtrackError",
+    "Run",
+    "config",
+    "presets",
+    "run",
+    "sweep",
+    "sweep_presets",
+    "validate",
+]
+
+Config = Dict[str, Any]
+
+
+def presets() -> Dict[str, str]:
+    """The built-in cases: name -> description."""
+    return dict(_vtrack.presets())
+
+
+def config(preset: str = "zygiene2015") -> Config:
+    """A preset's complete configuration as a plain dict (the TOML structure, SI units)."""
+    return json.loads(_vtrack.preset_json(preset))
+
+
+def _base(config_or_preset: Union[str, Mapping[str, Any], os.PathLike]) -> tuple:
+    """(config JSON, folder of its side files) from a preset name, a dict or a TOML file."""
+    if isinstance(config_or_preset, Mapping):
+        return json.dumps(dict(config_or_preset)), "."
+    p = Path(config_or_preset)
+    if p.suffix == ".toml" and p.exists():
+        import tomllib  # Python 3.11+; older: pip install tomli
+
+        with open(p, "rb") as f:
+            data = tomllib.load(f)
+        return json.dumps(data), str(p.parent)
+    return _vtrack.preset_json(str(config_or_preset)), "."
+
+
+def _sets(set: Optional[Mapping[str, Any]]) -> str:
+    return json.dumps([[k, v] for k, v in (set or {}).items()])
+
+
+def validate(config_or_preset: Union[str, Mapping[str, Any]] = "zygiene2015",
+             set: Optional[Mapping[str, Any]] = None) -> Config:
+    """The validated, complete configuration; raises ConfigError naming every bad field."""
+    cfg, base = _base(config_or_preset)
+    return json.loads(_vtrack.validate_json(cfg, _sets(set), base))
+
+
+class Run:
+    """A finished run: ``summary`` (dict, summary.json), ``timeseries`` and ``pad_forces``
+    (DataFrames, units in the column names), ``sleepers``, ``impacts``, ``losses``
+    (DataFrames from the summary), and ``save(dir)``."""
+
+    def __init__(self, handle: "_vtrack.RunHandle"):
+        self._h = handle
+        self.summary: Dict[str, Any] = json.loads(handle.summary_json())
+        self._series: Optional[pd.DataFrame] = None
+        self._pads: Optional[pd.DataFrame] = None
+
+    @property
+    def timeseries(self) -> pd.DataFrame:
+        """One row per output time: time_s, wheel_position_m, contact_force_n, z1_m, ..."""
+        if self._series is None:
+            names, rows, data = self._h.timeseries()
+            a = np.frombuffer(data, dtype="<f8").reshape(rows, len(names))
+            self._series = pd.DataFrame(a, columns=names)
+            for c in ("contact_points", "newton_iterations"):
+                self._series[c] = self._series[c].astype("int32")
+        return self._series
+
+    @property
+    def pad_forces(self) -> pd.DataFrame:
+        """Force through each pad into its sleeper, N: time_s, sleeper_0_n, sleeper_1_n, ..."""
+        if self._pads is None:
+            times, n, data = self._h.pad_forces()
+            t = np.frombuffer(times, dtype="<f8")
+            f = np.frombuffer(data, dtype="<f8").reshape(len(t), n)
+            df = pd.DataFrame(f, columns=[f"sleeper_{j}_n" for j in range(n)])
+            df.insert(0, "time_s", t)
+            self._pads = df
+        return self._pads
+
+    @property
+    def sleepers(self) -> pd.DataFrame:
+        """Static and peak pad force and peak ballast force of every sleeper."""
+        return pd.DataFrame(self.summary["sleepers"])
+
+    @property
+    def impacts(self) -> pd.DataFrame:
+        """Every impact: time, position, peak force, nearest sleeper, bay fraction."""
+        return pd.DataFrame(self.summary["impacts"])
+
+    @property
+    def losses(self) -> pd.DataFrame:
+        """Every contact loss: start, end, duration, wheel position, causing flat."""
+        return pd.DataFrame(self.summary["contact_losses"])
+
+    def save(self, dir: Union[str, os.PathLike], format: str = "csv") -> list:
+        """Writes the data files `vtrack run` writes (csv | parquet | both); `vtrack plot DIR`
+        draws the plots and report from them."""
+        return self._h.save(Path(dir), format)
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (f"<vtrack.Run peak {s['peak_contact_force_n'] / 1e3:.2f} kN, "
+                f"{s['contact_loss_count']} losses, {s['steps']} steps>")
+
+
+def run(config_or_preset: Union[str, Mapping[str, Any]] = "zygiene2015",
+        set: Optional[Mapping[str, Any]] = None, outputs: str = "full",
+        label: Optional[str] = None) -> Run:
+    """Runs a case: a preset name, a configuration dict or a TOML file, with ``set``
+    overrides by dotted path (``{"vehicle.speed_kmh": 60, "wheel.defects[0].length": 0.06}``).
+    ``outputs="summary"`` keeps no tables. Releases the GIL; Ctrl-C stops the run and raises
+    KeyboardInterrupt. Raises ConfigError (``.fields``) or DivergedError."""
+    cfg, base = _base(config_or_preset)
+    if label is None and isinstance(config_or_preset, str) and not set:
+        label = config_or_preset
+    return Run(_vtrack.run(cfg, _sets(set), base, outputs, label))
+
+
+def sweep_presets() -> list:
+    """Names of the built-in sweeps (fig-s43, fig-s44, load-speed, impact-position, smoke)."""
+    return ["fig-s43", "fig-s44", "load-speed", "impact-position", "smoke"]
+
+
+def _definition(definition: Union[str, Mapping[str, Any], os.PathLike]) -> tuple:
+    """(TOML text, base folder) of a sweep: a preset name, a TOML file, TOML text or a dict."""
+    if isinstance(definition, Mapping):
+        return _to_toml(definition), "."
+    text = str(definition)
+    p = Path(text)
+    if "\n" not in text and p.suffix == ".toml" and p.exists():
+        return p.read_text(), str(p.parent)
+    if "\n" not in text and "=" not in text:
+        return _vtrack.sweep_preset(text), "."
+    return text, "."
+
+
+def _to_toml(d: Mapping[str, Any]) -> str:
+    """A sweep dict as TOML (scalars, lists and the list of [[axis]] tables)."""
+    def val(v: Any) -> str:
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, (list, tuple)):
+            return "[" + ", ".join(val(x) for x in v) + "]"
+        return repr(float(v)) if isinstance(v, float) else str(v)
+
+    lines = [f"{k} = {val(v)}" for k, v in d.items() if k not in ("axis", "axes")]
+    for a in d.get("axis", d.get("axes", [])):
+        lines.append("[[axis]]")
+        lines += [f"{k} = {val(v)}" for k, v in a.items()]
+    return "\n".join(lines) + "\n"
+
+
+def sweep(definition: Union[str, Mapping[str, Any], os.PathLike], jobs: Optional[int] = None,
+          out: Union[str, os.PathLike] = "vtrack-sweep") -> pd.DataFrame:
+    """Runs a sweep (preset name, TOML file or text, or a dict with an ``axis`` list) into
+    ``out`` as `vtrack sweep` does — resumable, each case committed as it ends — and returns
+    the cases table (the CLI's cases.parquet)."""
+    text, base = _definition(definition)
+    _vtrack.sweep_run(text, base, Path(out), jobs or os.cpu_count() or 1)
+    return pd.read_csv(Path(out) / "cases.csv")

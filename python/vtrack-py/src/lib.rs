@@ -1,0 +1,385 @@
+//! `vtrack._vtrack`: the Python extension. Thin: every call goes through the same doors as the
+//! CLI (configuration by dotted path in `vtrack_core::config::path`, the one run entry
+//! `vtrack_core::simulate`, the sweep engine of `vtrack-sweep`, the files of `vtrack-io`).
+//! Configurations cross the boundary as JSON text (plain dicts on the Python side), tables as
+//! little-endian f64 bytes that numpy views without a copy per element. Runs release the GIL
+//! and look for Ctrl-C every few thousand steps.
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyList};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use vtrack_core::config::{path, Config, ConfigError};
+use vtrack_core::results::{RunResults, SERIES_COLUMNS};
+use vtrack_core::{Flow, Observer, Record, RunError, RunOptions, Step};
+
+create_exception!(
+    _vtrack,
+    VtrackError,
+    PyException,
+    "Base of vtrack's errors."
+);
+create_exception!(
+    _vtrack,
+    ConfigError_,
+    VtrackError,
+    "An invalid configuration: .fields lists each field's path, value, allowed range and unit."
+);
+create_exception!(
+    _vtrack,
+    DivergedError,
+    VtrackError,
+    "The run diverged or could not be set up: the message gives the time, the state and a hint."
+);
+
+/// A ConfigError with `.fields`: a list of dicts (path, value, allowed, unit, reason).
+fn config_error(py: Python<'_>, e: &ConfigError) -> PyErr {
+    let err = ConfigError_::new_err(e.to_string().trim_end().to_string());
+    let fields = PyList::empty(py);
+    for f in &e.0 {
+        let d = PyDict::new(py);
+        let _ = d.set_item("path", &f.path);
+        let _ = d.set_item("value", &f.value);
+        let _ = d.set_item("allowed", &f.allowed);
+        let _ = d.set_item("unit", &f.unit);
+        let _ = d.set_item("reason", f.reason.clone());
+        let _ = fields.append(d);
+    }
+    let _ = err.value(py).setattr("fields", fields);
+    err
+}
+
+fn io_error(py: Python<'_>, e: vtrack_io::Error) -> PyErr {
+    match e {
+        vtrack_io::Error::Config(c) => config_error(py, &c),
+        other if other.is_invalid_input() => {
+            let err = ConfigError_::new_err(other.to_string());
+            let _ = err.value(py).setattr("fields", PyList::empty(py));
+            err
+        }
+        other => PyValueError::new_err(other.to_string()),
+    }
+}
+
+/// The names and descriptions of the built-in cases.
+#[pyfunction]
+fn presets() -> Vec<(String, String)> {
+    vtrack_core::presets::PRESETS
+        .iter()
+        .map(|p| (p.name.to_string(), p.description.to_string()))
+        .collect()
+}
+
+/// A preset's configuration as JSON.
+#[pyfunction]
+fn preset_json(py: Python<'_>, name: &str) -> PyResult<String> {
+    let cfg = vtrack_io::load::preset_config(name).map_err(|e| io_error(py, e))?;
+    serde_json::to_string(&cfg).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// A configuration from JSON (a dict's) with `path = value` overrides (JSON values), read
+/// through the same dotted paths as `--set`, with its side files read from `base_dir`.
+fn configure(
+    py: Python<'_>,
+    config_json: &str,
+    sets_json: &str,
+    base_dir: &str,
+) -> PyResult<Config> {
+    let bad = |e: serde_json::Error| PyValueError::new_err(format!("not JSON: {e}"));
+    let json: serde_json::Value = serde_json::from_str(config_json).map_err(bad)?;
+    let sets: Vec<(String, serde_json::Value)> = serde_json::from_str(sets_json).map_err(bad)?;
+    let mut root = serde_value::to_value(json).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    for (k, v) in sets {
+        let v = serde_value::to_value(v).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        path::set_in(&mut root, &k, v).map_err(|e| config_error(py, &e))?;
+    }
+    let mut cfg = path::from_value(root).map_err(|e| config_error(py, &e))?;
+    vtrack_io::load::read_side_files(&mut cfg, Path::new(base_dir)).map_err(|e| io_error(py, e))?;
+    Ok(cfg)
+}
+
+/// Checks a configuration; returns it as JSON (canonical, every field) or raises ConfigError.
+#[pyfunction]
+fn validate_json(
+    py: Python<'_>,
+    config_json: &str,
+    sets_json: &str,
+    base_dir: &str,
+) -> PyResult<String> {
+    let cfg = configure(py, config_json, sets_json, base_dir)?;
+    let valid = cfg.validate().map_err(|e| config_error(py, &e))?;
+    serde_json::to_string(valid.config()).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// The commented TOML of a configuration (what `vtrack config` prints).
+#[pyfunction]
+fn config_toml(py: Python<'_>, config_json: &str, title: &str) -> PyResult<String> {
+    let cfg = configure(py, config_json, "[]", ".")?;
+    Ok(vtrack_io::load::commented_toml(&cfg, title))
+}
+
+/// Stops a run when Python has a pending signal (Ctrl-C): every CHECK_EVERY steps the
+/// observer takes the GIL for a moment and asks.
+struct Interrupt {
+    raised: Arc<AtomicBool>,
+}
+
+const CHECK_EVERY: usize = 4096;
+
+impl Observer for Interrupt {
+    fn observe(&mut self, s: &Step<'_>) -> Flow {
+        if s.index.is_multiple_of(CHECK_EVERY) && s.index > 0 {
+            let pending = Python::attach(|py| py.check_signals().is_err());
+            if pending {
+                self.raised.store(true, Ordering::SeqCst);
+                return Flow::Stop;
+            }
+        }
+        Flow::Continue
+    }
+}
+
+/// A finished run: its summary, tables and files.
+#[pyclass(module = "vtrack._vtrack")]
+struct RunHandle {
+    results: RunResults,
+    config_toml: String,
+}
+
+#[pymethods]
+impl RunHandle {
+    /// The summary as JSON (the CLI's summary.json).
+    fn summary_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.results.summary)
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// The time series: (column names, rows, little-endian f64 bytes, row-major).
+    fn timeseries<'py>(&self, py: Python<'py>) -> (Vec<&'static str>, usize, Bound<'py, PyBytes>) {
+        let rows = &self.results.series.rows;
+        let mut bytes = Vec::with_capacity(rows.len() * SERIES_COLUMNS.len() * 8);
+        for r in rows {
+            for v in r {
+                bytes.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        (
+            SERIES_COLUMNS.to_vec(),
+            rows.len(),
+            PyBytes::new(py, &bytes),
+        )
+    }
+
+    /// The pad forces: (times as f64 bytes, sleepers, forces as f64 bytes, row-major).
+    fn pad_forces<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyBytes>, usize, Bound<'py, PyBytes>) {
+        let r = &self.results;
+        let le = |v: &[f64]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+        (
+            PyBytes::new(py, &le(&r.pad_times)),
+            r.sleeper_count,
+            PyBytes::new(py, &le(&r.pad_forces)),
+        )
+    }
+
+    /// Writes the run's data files into `dir` as `vtrack run` does (tables, sleepers, spectra,
+    /// config.toml, summary.json last; the plots are the CLI's: `vtrack plot DIR` draws them).
+    fn save(&self, py: Python<'_>, dir: PathBuf, format: &str) -> PyResult<Vec<String>> {
+        let format: vtrack_io::run_dir::TableFormat =
+            format.parse().map_err(PyValueError::new_err)?;
+        let r = &self.results;
+        let toml = &self.config_toml;
+        py.detach(|| {
+            vtrack_io::run_dir::begin(&dir)
+                .and_then(|_| vtrack_io::run_dir::write_results(&dir, r, toml, format))
+        })
+        .map_err(|e| io_error(py, e))
+    }
+}
+
+/// Runs a configuration (JSON, with overrides) through `vtrack_core::simulate` without the
+/// GIL. `record`: "full" (tables) or "summary".
+#[pyfunction]
+#[pyo3(signature = (config_json, sets_json, base_dir, record, label=None))]
+fn run(
+    py: Python<'_>,
+    config_json: &str,
+    sets_json: &str,
+    base_dir: &str,
+    record: &str,
+    label: Option<String>,
+) -> PyResult<RunHandle> {
+    let cfg = configure(py, config_json, sets_json, base_dir)?;
+    let valid = cfg.validate().map_err(|e| config_error(py, &e))?;
+    let record = match record {
+        "full" => Record::Full,
+        "summary" => Record::Summary,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "outputs = {other:?}: allowed \"full\" or \"summary\""
+            )))
+        }
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    let options = RunOptions {
+        stop: Some(stop.clone()),
+        record,
+        label: label.clone(),
+    };
+    let raised = Arc::new(AtomicBool::new(false));
+    let mut interrupt = Interrupt {
+        raised: raised.clone(),
+    };
+    let outcome = py.detach(|| vtrack_core::simulate(&valid, &options, &mut interrupt));
+    if raised.load(Ordering::SeqCst) {
+        // Re-raise the KeyboardInterrupt that stopped the run.
+        py.check_signals()?;
+    }
+    let results = outcome.map_err(|e: RunError| DivergedError::new_err(e.to_string()))?;
+    let config_toml =
+        vtrack_io::load::commented_toml(&valid, label.as_deref().unwrap_or("from Python"));
+    Ok(RunHandle {
+        results,
+        config_toml,
+    })
+}
+
+/// The sweep of a definition (TOML text) whose `config` is relative to `base_dir`.
+fn sweep_of(
+    py: Python<'_>,
+    definition_toml: &str,
+    base_dir: &str,
+) -> PyResult<vtrack_sweep::Sweep> {
+    let d = vtrack_sweep::Definition::from_toml(definition_toml, "sweep")
+        .map_err(PyValueError::new_err)?;
+    let dir = Path::new(base_dir);
+    let path;
+    let source = match (&d.config, &d.preset) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "the sweep names both preset and config",
+            ))
+        }
+        (Some(c), None) => {
+            path = dir.join(c);
+            vtrack_io::Source::File(&path)
+        }
+        (None, p) => vtrack_io::Source::Preset(p.as_deref().unwrap_or("zygiene2015")),
+    };
+    let base = vtrack_io::load(source, &d.set)
+        .map_err(|e| io_error(py, e))?
+        .config
+        .into_config();
+    vtrack_sweep::Sweep::new(d, base).map_err(PyValueError::new_err)
+}
+
+/// The plan of a sweep: (index, id, error) per case (error empty for a valid case).
+#[pyfunction]
+fn sweep_plan(
+    py: Python<'_>,
+    definition_toml: &str,
+    base_dir: &str,
+) -> PyResult<Vec<(usize, String, String)>> {
+    let s = sweep_of(py, definition_toml, base_dir)?;
+    Ok(s.cases
+        .iter()
+        .enumerate()
+        .map(|(i, c)| match c {
+            Ok(c) => (i, c.id.clone(), String::new()),
+            Err((_, e)) => (i, String::new(), e.clone()),
+        })
+        .collect())
+}
+
+/// The ids of the cases committed in `out`.
+#[pyfunction]
+fn sweep_committed(out: PathBuf) -> Vec<String> {
+    let mut v: Vec<String> = vtrack_sweep::exec::committed(&out).into_iter().collect();
+    v.sort();
+    v
+}
+
+/// Runs a sweep (or the cases `indices` of it) into `out` on `jobs` threads without the GIL;
+/// `write_tables` assembles cases.csv/parquet at the end. Returns (run now, resumed, failed,
+/// stopped).
+#[pyfunction]
+#[pyo3(signature = (definition_toml, base_dir, out, jobs, indices=None, write_tables=true))]
+fn sweep_run(
+    py: Python<'_>,
+    definition_toml: &str,
+    base_dir: &str,
+    out: PathBuf,
+    jobs: usize,
+    indices: Option<Vec<usize>>,
+    write_tables: bool,
+) -> PyResult<(usize, usize, usize, bool)> {
+    let s = sweep_of(py, definition_toml, base_dir)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let options = vtrack_sweep::Options {
+        jobs: jobs.max(1),
+        indices,
+        write_tables,
+        stop: stop.clone(),
+        ..vtrack_sweep::Options::default()
+    };
+    // Ctrl-C in Python raises the flag: the running cases finish and are committed.
+    let progress = |_: &vtrack_sweep::Status| {
+        if Python::attach(|py| py.check_signals().is_err()) {
+            stop.store(true, Ordering::SeqCst);
+        }
+    };
+    let outcome = py
+        .detach(|| vtrack_sweep::run(&s, &out, &options, &progress))
+        .map_err(PyValueError::new_err)?;
+    if stop.load(Ordering::SeqCst) {
+        py.check_signals()?;
+    }
+    let st = outcome.status;
+    Ok((st.done, st.resumed, st.failed, outcome.stopped))
+}
+
+/// Assembles cases.csv and cases.parquet in `out` from the committed cases.
+#[pyfunction]
+fn sweep_tables(
+    py: Python<'_>,
+    definition_toml: &str,
+    base_dir: &str,
+    out: PathBuf,
+) -> PyResult<()> {
+    let s = sweep_of(py, definition_toml, base_dir)?;
+    vtrack_sweep::exec::write_tables(&s, &out).map_err(PyValueError::new_err)
+}
+
+/// A built-in sweep's definition as TOML.
+#[pyfunction]
+fn sweep_preset(name: &str) -> PyResult<String> {
+    vtrack_sweep::definition::preset(name)
+        .map(|d| d.to_toml())
+        .ok_or_else(|| PyValueError::new_err(format!("unknown sweep preset '{name}'")))
+}
+
+#[pymodule]
+fn _vtrack(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("VtrackError", py.get_type::<VtrackError>())?;
+    m.add("ConfigError", py.get_type::<ConfigError_>())?;
+    m.add("DivergedError", py.get_type::<DivergedError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<RunHandle>()?;
+    m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_function(wrap_pyfunction!(preset_json, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(config_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_committed, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_tables, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_preset, m)?)?;
+    Ok(())
+}

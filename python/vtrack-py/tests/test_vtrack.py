@@ -1,0 +1,154 @@
+"""The Python package against the CLI: the same summary bit for bit, the same columns, the
+same errors, the same sweep table on a Dask LocalCluster, and resuming without recomputing."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import vtrack
+from conftest import ROOT, cli
+
+# The reference case at a coarse time step (the whole 0.56 s, five impacts).
+COARSE = {"simulation.time_step": 1e-5, "contact.points": 401}
+
+
+def test_the_reference_run_equals_the_cli_bit_for_bit(tmp_path, vtrack_bin):
+    r = vtrack.run("zygiene2015", set=COARSE)
+    args = [f"--set={k}={v}" for k, v in COARSE.items()]
+    cli(vtrack_bin, "run", "--preset", "zygiene2015", "--out", "o", "-q", *args, cwd=tmp_path)
+    want = json.loads((tmp_path / "o/summary.json").read_text())
+    got = dict(r.summary)
+    for s in (want, got):
+        s.pop("wall_time_s")
+        s.pop("preset")
+    assert got == want
+    # One flat impact per wheel revolution: five in 0.56 s (MODEL.md §10).
+    assert r.summary["contact_loss_count"] == 5
+    # A DataFrame column equals the CSV column (ten significant digits in the CSV).
+    csv = pd.read_csv(tmp_path / "o/timeseries.csv")
+    assert list(csv.columns) == list(r.timeseries.columns)
+    np.testing.assert_allclose(r.timeseries["contact_force_n"], csv["contact_force_n"], rtol=1e-9, atol=1e-6)
+    assert r.timeseries["contact_points"].dtype == np.int32
+    pads = pd.read_csv(tmp_path / "o/pad_forces.csv")
+    np.testing.assert_allclose(r.pad_forces.to_numpy(), pads.to_numpy(), rtol=1e-9, atol=1e-6)
+    assert len(r.impacts) == 5 and len(r.losses) == 5 and len(r.sleepers) == 41
+
+
+def test_save_writes_the_files_of_the_cli(tmp_path):
+    r = vtrack.run("zygiene2015", set={**COARSE, "simulation.duration": 0.06})
+    names = r.save(tmp_path / "py", format="both")
+    for n in ["summary.json", "timeseries.csv", "timeseries.parquet", "pad_forces.csv", "config.toml", "sleepers.csv"]:
+        assert n in names and (tmp_path / "py" / n).exists()
+    back = pd.read_parquet(tmp_path / "py/timeseries.parquet")
+    assert back["contact_force_n"].max() == r.timeseries["contact_force_n"].max()
+
+
+def test_a_bad_field_raises_config_error_naming_it():
+    with pytest.raises(vtrack.ConfigError) as e:
+        vtrack.run("zygiene2015", set={"vehicle.speed_kmh": -10, "track.pad_stiffness": 0})
+    fields = {f["path"]: f for f in e.value.fields}
+    assert fields["vehicle.speed_kmh"]["allowed"] == "[0, 500]"
+    assert fields["vehicle.speed_kmh"]["unit"] == "km/h"
+    assert "track.pad_stiffness" in fields
+    with pytest.raises(vtrack.ConfigError, match="sped_kmh"):
+        vtrack.validate("zygiene2015", set={"vehicle.sped_kmh": 1})
+    with pytest.raises(vtrack.ConfigError, match="a number in"):
+        vtrack.run({"vehicle": {"speed_kmh": "fast"}})
+
+
+def test_a_diverging_run_raises_diverged_error_with_time_and_hint():
+    with pytest.raises(vtrack.DivergedError, match="Hint"):
+        vtrack.run("zygiene2015", set={**COARSE, "simulation.duration": 0.01,
+                                       "simulation.newton_tolerance": 1e-300,
+                                       "simulation.max_newton_iterations": 3})
+
+
+def test_config_is_a_plain_dict_that_runs_back():
+    c = vtrack.config("zygiene2015")
+    assert c["vehicle"]["speed_kmh"] == 100.0
+    c["vehicle"]["speed_kmh"] = 60.0
+    c["simulation"].update(duration=0.02, time_step=1e-5)
+    r = vtrack.run(c, outputs="summary")
+    assert r.summary["steps"] == 2000
+    assert vtrack.validate(c)["vehicle"]["speed_kmh"] == 60.0
+
+
+def _table(path: Path) -> pd.DataFrame:
+    return pd.read_csv(path).drop(columns=["wall_time_s"])
+
+
+def test_a_dask_local_cluster_sweep_equals_the_cli_sweep(tmp_path, vtrack_bin):
+    distributed = pytest.importorskip("distributed")
+    import vtrack.dask
+
+    cli(vtrack_bin, "sweep", "--preset", "smoke", "--out", "cli", "--jobs", "2", cwd=tmp_path)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+                                  dashboard_address=None, processes=True) as cluster, \
+            distributed.Client(cluster) as client:
+        table = vtrack.dask.sweep("smoke", client, out=tmp_path / "dask", batch=1)
+    assert len(table) == 4 and (table["status"] == "ok").all()
+    pd.testing.assert_frame_equal(_table(tmp_path / "dask/cases.csv"), _table(tmp_path / "cli/cases.csv"))
+    # vtrack.sweep (threads, no Dask) gives the same table.
+    t = vtrack.sweep("smoke", jobs=2, out=tmp_path / "py")
+    pd.testing.assert_frame_equal(t.drop(columns=["wall_time_s"]), _table(tmp_path / "cli/cases.csv"))
+
+
+KILL_SWEEP = """
+preset = "zygiene2015"
+set = ["simulation.time_step=1e-5", "contact.points=401"]
+[[axis]]
+key = "vehicle.speed_kmh"
+values = [40, 80, 120]
+[[axis]]
+key = "flat.length_mm"
+values = [40, 60, 80, 100]
+"""
+
+DRIVER = """
+import sys, distributed, vtrack.dask
+cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                   dashboard_address=None)
+client = distributed.Client(cluster)
+vtrack.dask.sweep(open(sys.argv[1]).read(), client, out=sys.argv[2], batch=1)
+"""
+
+
+def test_a_killed_dask_sweep_resumes_without_recomputing_a_finished_case(tmp_path):
+    pytest.importorskip("distributed")
+    (tmp_path / "s.toml").write_text(KILL_SWEEP)
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-c", DRIVER, str(tmp_path / "s.toml"), str(out)],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t0 = time.time()
+    def committed():
+        d = out / "cases"
+        return sorted(f for f in d.glob("*.json")) if d.exists() else []
+    while len(committed()) < 3:
+        assert time.time() - t0 < 300 and p.poll() is None, "no case committed"
+        time.sleep(0.02)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    before = {f.name: f.stat().st_mtime_ns for f in committed()}
+    assert 3 <= len(before) < 12
+    import distributed
+    import vtrack.dask
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        table = vtrack.dask.sweep(KILL_SWEEP, client, out=out, batch=1)
+    assert len(table) == 12 and (table["status"] == "ok").all()
+    for name, mtime in before.items():
+        assert (out / "cases" / name).stat().st_mtime_ns == mtime, f"{name} was recomputed"
+
+
+def test_the_examples_run(tmp_path):
+    env = dict(os.environ, VTRACK_EXAMPLE_OUT=str(tmp_path), VTRACK_EXAMPLE_QUICK="1")
+    for ex in sorted((ROOT / "examples").glob("*.py")):
+        out = subprocess.run([sys.executable, str(ex)], env=env, capture_output=True, text=True, cwd=tmp_path)
+        assert out.returncode == 0, f"{ex.name}: {out.stderr}"
