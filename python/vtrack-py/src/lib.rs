@@ -124,7 +124,8 @@ fn config_toml(py: Python<'_>, config_json: &str, title: &str) -> PyResult<Strin
 /// Stops a run when Python has a pending signal (Ctrl-C): every CHECK_EVERY steps the
 /// observer takes the GIL for a moment and asks.
 struct Interrupt {
-    raised: Arc<AtomicBool>,
+    /// The exception the signal handler raised (KeyboardInterrupt), re-raised after the run.
+    raised: Option<PyErr>,
 }
 
 const CHECK_EVERY: usize = 4096;
@@ -132,9 +133,8 @@ const CHECK_EVERY: usize = 4096;
 impl Observer for Interrupt {
     fn observe(&mut self, s: &Step<'_>) -> Flow {
         if s.index.is_multiple_of(CHECK_EVERY) && s.index > 0 {
-            let pending = Python::attach(|py| py.check_signals().is_err());
-            if pending {
-                self.raised.store(true, Ordering::SeqCst);
+            if let Err(e) = Python::attach(|py| py.check_signals()) {
+                self.raised = Some(e);
                 return Flow::Stop;
             }
         }
@@ -231,14 +231,11 @@ fn run(
         record,
         label: label.clone(),
     };
-    let raised = Arc::new(AtomicBool::new(false));
-    let mut interrupt = Interrupt {
-        raised: raised.clone(),
-    };
+    let mut interrupt = Interrupt { raised: None };
     let outcome = py.detach(|| vtrack_core::simulate(&valid, &options, &mut interrupt));
-    if raised.load(Ordering::SeqCst) {
-        // Re-raise the KeyboardInterrupt that stopped the run.
-        py.check_signals()?;
+    if let Some(e) = interrupt.raised {
+        // The KeyboardInterrupt that stopped the run.
+        return Err(e);
     }
     let results = outcome.map_err(|e: RunError| DivergedError::new_err(e.to_string()))?;
     let config_toml =
@@ -327,17 +324,22 @@ fn sweep_run(
         stop: stop.clone(),
         ..vtrack_sweep::Options::default()
     };
-    // Ctrl-C in Python raises the flag: the running cases finish and are committed.
+    // Ctrl-C in Python raises the flag: the running cases finish and are committed, then the
+    // KeyboardInterrupt is raised.
+    let raised: std::sync::Mutex<Option<PyErr>> = std::sync::Mutex::new(None);
     let progress = |_: &vtrack_sweep::Status| {
-        if Python::attach(|py| py.check_signals().is_err()) {
+        if let Err(e) = Python::attach(|py| py.check_signals()) {
             stop.store(true, Ordering::SeqCst);
+            if let Ok(mut r) = raised.lock() {
+                r.get_or_insert(e);
+            }
         }
     };
     let outcome = py
         .detach(|| vtrack_sweep::run(&s, &out, &options, &progress))
         .map_err(PyValueError::new_err)?;
-    if stop.load(Ordering::SeqCst) {
-        py.check_signals()?;
+    if let Some(e) = raised.into_inner().ok().flatten() {
+        return Err(e);
     }
     let st = outcome.status;
     Ok((st.done, st.resumed, st.failed, outcome.stopped))

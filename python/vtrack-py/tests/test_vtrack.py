@@ -152,3 +152,22 @@ def test_the_examples_run(tmp_path):
     for ex in sorted((ROOT / "examples").glob("*.py")):
         out = subprocess.run([sys.executable, str(ex)], env=env, capture_output=True, text=True, cwd=tmp_path)
         assert out.returncode == 0, f"{ex.name}: {out.stderr}"
+
+
+INTERRUPTED = """
+import time, vtrack
+t0 = time.time()
+try:
+    vtrack.run("zygiene2015")          # the full reference run: tens of seconds
+except KeyboardInterrupt:
+    print("interrupted after", round(time.time() - t0, 1), "s")
+"""
+
+
+def test_ctrl_c_interrupts_a_run_cleanly():
+    p = subprocess.Popen([sys.executable, "-c", INTERRUPTED], stdout=subprocess.PIPE, text=True)
+    time.sleep(2.0)
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=60)
+    # The run looks for a pending signal every 4096 steps: a fraction of a second.
+    assert p.returncode == 0 and out.startswith("interrupted after"), out
