@@ -12,7 +12,6 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use vtrack_io::frame::{Column, Frame};
 use vtrack_io::run_dir::write_atomic;
-use vtrack_io::Source;
 use vtrack_sweep::definition::{self, Definition};
 use vtrack_sweep::{Options, Status, Sweep};
 
@@ -56,21 +55,7 @@ pub fn definition(
 
 /// The sweep: base case loaded and validated, every case prepared.
 pub fn prepare(d: Definition, dir: &Path) -> Result<Sweep, vtrack_io::Error> {
-    let path;
-    let source = match (&d.config, &d.preset) {
-        (Some(_), Some(_)) => {
-            return Err(vtrack_io::Error::Usage(
-                "the sweep names both preset and config: give one".into(),
-            ))
-        }
-        (Some(c), None) => {
-            path = dir.join(c);
-            Source::File(&path)
-        }
-        (None, p) => Source::Preset(p.as_deref().unwrap_or("zygiene2015")),
-    };
-    let base = vtrack_io::load(source, &d.set)?.config.into_config();
-    Sweep::new(d, base).map_err(vtrack_io::Error::Usage)
+    Sweep::load(d, dir)
 }
 
 /// A progress line on stderr (on a terminal).

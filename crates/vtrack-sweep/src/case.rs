@@ -264,7 +264,7 @@ fn set_centre_angle(cfg: &mut Config, psi: f64) {
 }
 
 /// FNV-1a (64 bit): a stable hash, the same on every machine and Rust version.
-fn fnv1a(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in bytes {
         h ^= b as u64;

@@ -73,6 +73,28 @@ impl Sweep {
         })
     }
 
+    /// Loads the base case the definition names (`preset`, or `config` relative to
+    /// `base_dir`, with its `set` overrides) and prepares every case.
+    pub fn load(definition: Definition, base_dir: &Path) -> Result<Sweep, vtrack_io::Error> {
+        let path;
+        let source = match (&definition.config, &definition.preset) {
+            (Some(_), Some(_)) => {
+                return Err(vtrack_io::Error::Usage(
+                    "the sweep names both preset and config: give one".into(),
+                ))
+            }
+            (Some(c), None) => {
+                path = base_dir.join(c);
+                vtrack_io::Source::File(&path)
+            }
+            (None, p) => vtrack_io::Source::Preset(p.as_deref().unwrap_or("zygiene2015")),
+        };
+        let base = vtrack_io::load(source, &definition.set)?
+            .config
+            .into_config();
+        Sweep::new(definition, base).map_err(vtrack_io::Error::Usage)
+    }
+
     /// The cases that are invalid, as "case N (key = value, ...): error".
     pub fn invalid(&self) -> Vec<String> {
         self.cases
@@ -257,12 +279,8 @@ pub fn run(
 
 /// The id of an invalid case (no configuration to hash): its values.
 fn invalid_id(s: &CaseSpec) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in format!("invalid {} {}", s.index, describe(s)).bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
+    let text = format!("invalid {} {}", s.index, describe(s));
+    format!("{:016x}", case::fnv1a(text.as_bytes()))
 }
 
 /// The first impact of the leading wheel's first flat: the one an impact-mode case places.

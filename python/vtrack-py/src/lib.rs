@@ -254,25 +254,7 @@ fn sweep_of(
 ) -> PyResult<vtrack_sweep::Sweep> {
     let d = vtrack_sweep::Definition::from_toml(definition_toml, "sweep")
         .map_err(PyValueError::new_err)?;
-    let dir = Path::new(base_dir);
-    let path;
-    let source = match (&d.config, &d.preset) {
-        (Some(_), Some(_)) => {
-            return Err(PyValueError::new_err(
-                "the sweep names both preset and config",
-            ))
-        }
-        (Some(c), None) => {
-            path = dir.join(c);
-            vtrack_io::Source::File(&path)
-        }
-        (None, p) => vtrack_io::Source::Preset(p.as_deref().unwrap_or("zygiene2015")),
-    };
-    let base = vtrack_io::load(source, &d.set)
-        .map_err(|e| io_error(py, e))?
-        .config
-        .into_config();
-    vtrack_sweep::Sweep::new(d, base).map_err(PyValueError::new_err)
+    vtrack_sweep::Sweep::load(d, Path::new(base_dir)).map_err(|e| io_error(py, e))
 }
 
 /// The plan of a sweep: (index, id, error) per case (error empty for a valid case).
