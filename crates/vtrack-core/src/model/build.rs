@@ -140,8 +140,9 @@ impl Model {
         let n = next + layout.dofs();
         // w_i .. θ_{i+1} across a sleeper block; ballast shear couples ballast masses a whole
         // bay of rail DOFs apart.
+        // (With one element per bay the ballast coupling, 6 apart, is inside the usual 7.)
         let hb = if t.ballast_shear.is_some() {
-            2 * ne_bay + 4
+            (2 * ne_bay + 4).max(2 + 4 + 1)
         } else {
             2 + 4 + 1
         };
@@ -771,6 +772,20 @@ fn vehicle_layout(cfg: &Config) -> VehicleLayout {
 mod tests {
     use super::*;
     use crate::config::Config;
+
+    /// Found by the fuzzer: ballast shear with one element per bay gave a half-bandwidth of
+    /// 6, narrower than the sleeper block's 7, and the assembly panicked.
+    #[test]
+    fn ballast_shear_with_one_element_per_bay_builds_a_banded_model() {
+        let mut c = crate::presets::preset("clip-fastening").unwrap();
+        c.rail.elements_per_bay = 1;
+        c.simulation.duration = 0.001;
+        c.simulation.time_step = 1e-5;
+        let m = Model::build(&c.validate().unwrap()).unwrap();
+        assert!(m.half_bandwidth >= 7);
+        let mut sim = Simulation::new(&c.validate().unwrap()).unwrap();
+        sim.advance().unwrap();
+    }
 
     #[test]
     fn every_vehicle_puts_its_static_load_on_each_wheel() {
