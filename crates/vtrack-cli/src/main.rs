@@ -27,6 +27,7 @@ macro_rules! errln {
 
 mod compare;
 mod figures;
+mod kam;
 mod output;
 mod plot;
 mod png;
@@ -174,6 +175,12 @@ enum Command {
         #[arg(long = "depth-mm")]
         depth_mm: Option<f64>,
     },
+    /// KAM, the closed-form impact force: fit a calibration to a sweep, predict cases,
+    /// compare with a run (MODEL.md §9).
+    Kam {
+        #[command(subcommand)]
+        action: kam::KamAction,
+    },
     /// Print a complete, commented configuration to edit.
     Config {
         #[arg(long, default_value = "zygiene2015")]
@@ -280,6 +287,13 @@ fn command() -> ExitCode {
             radius_m,
             depth_mm,
         } => flat_table(length_mm, radius_m, depth_mm),
+        Command::Kam { action } => match kam::run(action) {
+            Ok(text) => {
+                out!("{text}");
+                ExitCode::SUCCESS
+            }
+            Err(kam::Failure(code, e)) => fail(code, &e),
+        },
     }
 }
 

@@ -20,6 +20,8 @@ pub struct Series {
     pub name: String,
     pub x: Vec<f64>,
     pub y: Vec<f64>,
+    /// Drawn as unconnected points (a scatter of cases) instead of a line.
+    pub points: bool,
 }
 
 /// A plot: title, axis labels (quantity and unit), curves, shaded x-spans and point labels.
@@ -51,6 +53,18 @@ impl Figure {
             name: name.into(),
             x,
             y,
+            points: false,
+        });
+        self
+    }
+
+    /// Unconnected points (e.g. predicted against computed, one per case).
+    pub fn scatter(mut self, name: &str, x: Vec<f64>, y: Vec<f64>) -> Self {
+        self.series.push(Series {
+            name: name.into(),
+            x,
+            y,
+            points: true,
         });
         self
     }
@@ -162,7 +176,23 @@ impl Figure {
         );
         for (i, ser) in self.series.iter().enumerate() {
             let color = COLORS[i % COLORS.len()];
-            let pts = reduce(&ser.x, &ser.y, x0, x1, pw as usize);
+            if ser.points {
+                for (&x, &y) in ser.x.iter().zip(&ser.y) {
+                    if x.is_finite() && y.is_finite() {
+                        let _ = write!(
+                            s,
+                            r#"<circle cx="{:.2}" cy="{:.2}" r="2.5" fill="{color}" fill-opacity="0.7"/>"#,
+                            sx(x),
+                            sy(y)
+                        );
+                    }
+                }
+            }
+            let pts = if ser.points {
+                Vec::new()
+            } else {
+                reduce(&ser.x, &ser.y, x0, x1, pw as usize)
+            };
             let mut d = String::new();
             for (k, (x, y)) in pts.iter().enumerate() {
                 let _ = write!(

@@ -254,28 +254,62 @@ pub fn figures(d: &Definition, f: &Frame) -> Vec<(String, Figure)> {
     };
     let xlabel = x_col.clone();
     let mut out = Vec::new();
-    for y_col in plots {
-        let Some(ys) = f.numbers(&y_col) else {
+    for spec in plots {
+        // "a+b+c": several outputs on one chart (e.g. every method against the full model).
+        let cols: Vec<&str> = spec.split('+').collect();
+        let Some(first) = cols.iter().find(|c| f.numbers(c).is_some()) else {
             continue;
         };
-        let (ys_scale, ylabel) = shown(&y_col);
-        let quantity = ylabel.split(", ").next().unwrap_or(&ylabel);
+        let (ys_scale, ylabel) = shown(first);
+        let quantity = if cols.len() > 1 {
+            ylabel
+                .split(", ")
+                .nth(1)
+                .map_or("outputs".to_string(), |u| format!("force ({u})"))
+        } else {
+            ylabel.split(", ").next().unwrap_or(&ylabel).to_string()
+        };
+        let ylabel = if cols.len() > 1 {
+            quantity.clone()
+        } else {
+            ylabel
+        };
         let mut fig = Figure::new(&format!("{quantity} against {x_col}"), &xlabel, &ylabel);
-        for (label, idx) in &groups {
-            let mut pts: Vec<(f64, f64)> = idx
-                .iter()
-                .filter(|&&i| ys[i].is_finite() && xs[i].is_finite())
-                .map(|&i| (xs[i], ys[i] * ys_scale))
-                .collect();
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            if pts.is_empty() {
+        let mut drawn: Vec<Vec<(f64, f64)>> = Vec::new();
+        for col in &cols {
+            let Some(ys) = f.numbers(col) else {
                 continue;
+            };
+            for (label, idx) in &groups {
+                let mut pts: Vec<(f64, f64)> = idx
+                    .iter()
+                    .filter(|&&i| ys[i].is_finite() && xs[i].is_finite())
+                    .map(|&i| (xs[i], ys[i] * ys_scale))
+                    .collect();
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                // A line identical to one drawn (an output that does not depend on this
+                // group's axis) is drawn once.
+                if pts.is_empty() || drawn.contains(&pts) {
+                    continue;
+                }
+                drawn.push(pts.clone());
+                let name = match (cols.len() > 1, label.is_empty()) {
+                    (false, true) => "all cases".to_string(),
+                    (false, false) => label.clone(),
+                    (true, true) => col.to_string(),
+                    (true, false) => format!("{col}, {label}"),
+                };
+                let (x, y) = pts.into_iter().unzip();
+                fig = fig.line(&name, x, y);
             }
-            let (x, y) = pts.into_iter().unzip();
-            fig = fig.line(if label.is_empty() { "all cases" } else { label }, x, y);
         }
         if !fig.series.is_empty() {
-            out.push((format!("{y_col}_vs_{}", x_col.replace('.', "_")), fig));
+            let stem = if cols.len() > 1 {
+                format!("{}_and_others", cols[0])
+            } else {
+                cols[0].to_string()
+            };
+            out.push((format!("{stem}_vs_{}", x_col.replace('.', "_")), fig));
         }
     }
     out

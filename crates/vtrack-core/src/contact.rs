@@ -34,6 +34,20 @@ pub enum PatchLaw {
     HertzTrajectory,
     /// One Hertz spring under the wheel centre with the tread deviation as rail unevenness.
     HertzProfile,
+    /// The `HertzTrajectory` spring linearised about the preload P0:
+    /// F = P0 + k_H (δ − δ0), δ0 = (P0/C_H)^(2/3), k_H = (3/2) C_H δ0^(1/2); bilateral (F may be
+    /// negative, the wheel never leaves the rail), undamped (MODEL.md §9, Nielsen & Igeland 1995).
+    HertzLinearised,
+}
+
+impl PatchLaw {
+    /// Laws with one spring at one point of the window.
+    fn single_spring(self) -> bool {
+        matches!(
+            self,
+            PatchLaw::HertzTrajectory | PatchLaw::HertzProfile | PatchLaw::HertzLinearised
+        )
+    }
 }
 
 /// Contact law parameters.
@@ -47,6 +61,8 @@ pub struct ContactLaw {
     pub damping_factor: f64,
     pub min_approach_velocity: f64,
     pub static_approach_velocity: f64,
+    /// Force about which `HertzLinearised` is linearised (the static wheel load), N.
+    pub preload: f64,
 }
 
 impl ContactLaw {
@@ -216,12 +232,13 @@ impl ContactPatch {
         let rmax = tread.max_radius();
         let base = self.r0 - c;
         let np = self.s.len();
-        if base >= rmax {
+        let bilateral = self.law.model == PatchLaw::HertzLinearised;
+        if base >= rmax && !bilateral {
             self.lo = np / 2;
             self.hi = np / 2;
             return;
         }
-        let s_lim = if base <= 0.0 {
+        let s_lim = if base <= 0.0 || bilateral {
             f64::INFINITY
         } else {
             (rmax * rmax - base * base).sqrt()
@@ -267,7 +284,7 @@ impl ContactPatch {
         }
         match self.law.model {
             PatchLaw::Winkler | PatchLaw::SeedLiteral => {}
-            PatchLaw::HertzTrajectory => {
+            PatchLaw::HertzTrajectory | PatchLaw::HertzLinearised => {
                 // Over a rigid rail the wheel rests on the highest point of ΔZ + h − R0.
                 let mut best = self.lo;
                 for k in self.lo..self.hi {
@@ -301,7 +318,7 @@ impl ContactPatch {
     /// height of the wheel centre is minus this).
     pub fn single(&self) -> Option<(f64, f64)> {
         match self.law.model {
-            PatchLaw::HertzTrajectory | PatchLaw::HertzProfile if self.hi == self.lo + 1 => {
+            m if m.single_spring() && self.hi == self.lo + 1 => {
                 Some((self.s[self.lo], self.g[self.lo]))
             }
             _ => None,
@@ -367,7 +384,8 @@ impl ContactPatch {
         offset: usize,
     ) -> f64 {
         let zi = st.q.len() - 1;
-        let damping = self.law.damping_factor > 0.0 && st.dynamic;
+        let bilateral = self.law.model == PatchLaw::HertzLinearised;
+        let damping = self.law.damping_factor > 0.0 && st.dynamic && !bilateral;
         let count_points = self.law.model == PatchLaw::SeedLiteral;
         let mut in_contact = 0usize;
         if (damping && self.new_episode) || count_points {
@@ -397,6 +415,9 @@ impl ContactPatch {
         };
         let model = self.law.model;
         let kw_ds = self.kw_ds;
+        let p0 = self.law.preload;
+        let d0 = (p0 / hertz).powf(2.0 / 3.0);
+        let k_lin = 1.5 * hertz * d0.sqrt();
         let elastic = |k: usize, delta: f64, scale: &[f64]| -> (f64, f64, f64) {
             match model {
                 PatchLaw::Winkler => (kw_ds * delta, kw_ds, 0.5 * kw_ds * delta * delta),
@@ -411,6 +432,14 @@ impl ContactPatch {
                         hertz * delta * r,
                         1.5 * hertz * r,
                         0.4 * hertz * delta * delta * r,
+                    )
+                }
+                PatchLaw::HertzLinearised => {
+                    let e = delta - d0;
+                    (
+                        p0 + k_lin * e,
+                        k_lin,
+                        0.4 * p0 * d0 + p0 * e + 0.5 * k_lin * e * e,
                     )
                 }
             }
@@ -445,7 +474,7 @@ impl ContactPatch {
         for k in self.lo..self.hi {
             let (delta, rate, j) = self.kinematics(k, st);
             self.rate[k] = rate;
-            if delta <= 0.0 {
+            if delta <= 0.0 && !bilateral {
                 self.force[k] = 0.0;
                 continue;
             }
@@ -454,7 +483,7 @@ impl ContactPatch {
                 self.force[k] = 0.0;
                 continue;
             }
-            max_delta = max_delta.max(delta);
+            max_delta = max_delta.max(delta.max(0.0));
             let (fe, dfe, pot) = elastic(k, delta, &self.radius_scale);
             energy += pot;
             if j != cur {
@@ -538,10 +567,7 @@ impl ContactPatch {
                 last = k;
             }
         }
-        if matches!(
-            self.law.model,
-            PatchLaw::HertzTrajectory | PatchLaw::HertzProfile
-        ) {
+        if self.law.model.single_spring() {
             // One spring: report the Hertz contact length 2 sqrt(R0 δ).
             return (
                 count,
@@ -612,6 +638,7 @@ mod tests {
             damping_factor: 0.0,
             min_approach_velocity: 0.05,
             static_approach_velocity: 1.0,
+            preload: 1e5,
         };
         ContactPatch::new(law, 0.495, 0.14, points)
     }
@@ -713,6 +740,48 @@ mod tests {
         }
         assert!(worst < 2e-6, "trajectory off by {worst:e} m");
         assert!((lowest + depth).abs() < 2e-6, "lowest {lowest} vs −{depth}");
+    }
+
+    #[test]
+    fn linearised_hertz_is_tangent_at_the_preload_and_pulls() {
+        // Issue 11: F = P0 + k_H (δ − δ0) with δ0 = (P0/C_H)^(2/3), k_H = (3/2) C_H^(2/3) P0^(1/3):
+        // equal to Hertz in force and slope at δ0; below δ0 − P0/k_H = δ0/3 it pulls.
+        let mut p = patch(401);
+        p.law.model = PatchLaw::HertzLinearised;
+        let ch = p.law.hertz;
+        let d0 = (1e5 / ch).powf(2.0 / 3.0);
+        let kh = 1.5 * ch.powf(2.0 / 3.0) * 1e5f64.cbrt();
+        let round = Tread::round(0.495);
+        let top = RailTop::default();
+        let at = |p: &mut ContactPatch, delta: f64| {
+            p.prepare(1.0, 0.0, 0.0, 0.0, 0.05, 100, &round, &top, delta, 1e-4);
+            let (e0, e1) = p.elements().unwrap();
+            let nq = 2 * (e1 - e0 + 2) + 1;
+            let mut q = vec![0.0; nq];
+            q[nq - 1] = -delta;
+            let st = BlockState {
+                q: &q,
+                qd: &vec![0.0; nq],
+                rate_gain: 0.0,
+                dynamic: false,
+            };
+            let mut f = vec![0.0; nq];
+            let mut t = vec![0.0; nq * nq];
+            let total = p.evaluate(&st, &mut f, &mut t, nq, 0);
+            (total, t[(nq - 1) * nq + nq - 1])
+        };
+        let (f0, k0) = at(&mut p, d0);
+        assert!((f0 / 1e5 - 1.0).abs() < 1e-9, "{f0}");
+        assert!((k0 / kh - 1.0).abs() < 1e-9, "{k0} vs {kh}");
+        // Hertz's own slope at δ0 is (3/2) C_H δ0^(1/2): the same k_H.
+        assert!((1.5 * ch * d0.sqrt() / kh - 1.0).abs() < 1e-12);
+        // Lifted 1 mm off the rail the spring still acts, in tension.
+        let (f1, _) = at(&mut p, -1e-3);
+        let expect = 1e5 + kh * (-1e-3 - d0);
+        assert!(
+            f1 < 0.0 && (f1 / expect - 1.0).abs() < 1e-9,
+            "{f1} vs {expect}"
+        );
     }
 
     #[test]

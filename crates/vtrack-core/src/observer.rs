@@ -72,6 +72,16 @@ impl Step<'_> {
         let w0 = m.initial_deformation.as_ref().map_or(0.0, |p| p.eval(x).0);
         m.rail_deflection(self.u, x).0 + w0
     }
+
+    /// Slope ∂w/∂x of the rail (elastic plus w0) under the wheel centre: positive when the
+    /// rail rises in the direction of travel, so that the wheel meets it (the deviation angle
+    /// Ψ of KAM, MODEL.md §9, is its arctangent).
+    pub fn rail_slope(&self) -> f64 {
+        let m = self.model;
+        let x = self.wheel_position;
+        let s0 = m.initial_deformation.as_ref().map_or(0.0, |p| p.eval(x).1);
+        m.rail_deflection(self.u, x).1 + s0
+    }
 }
 
 /// What an observer is told before the first step.

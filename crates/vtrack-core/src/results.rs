@@ -480,6 +480,8 @@ pub struct ResultsCollector {
     acc_a: f64,
     acc_n: usize,
     in_loss: bool,
+    /// The contact law pulls (`hertz-linearised`): tension is contact, not its loss.
+    bilateral: bool,
     loss_start: f64,
     /// (start, end, wheel position at the start, defect) of the leading wheel's losses.
     losses: Vec<(f64, f64, f64, Option<usize>)>,
@@ -553,6 +555,7 @@ impl ResultsCollector {
             acc_a: 0.0,
             acc_n: 0,
             in_loss: false,
+            bilateral: model.contact.law.model == crate::contact::PatchLaw::HertzLinearised,
             loss_start: 0.0,
             // A few losses per flat passage at most; reserved so the time loop does not allocate.
             losses: Vec::with_capacity(4 * n_windows + 16),
@@ -766,7 +769,8 @@ impl Observer for ResultsCollector {
         }
         self.min_force = self.min_force.min(f);
         // Contact losses: intervals of zero total force, merged across short re-contacts.
-        if f <= 0.0 && !self.in_loss {
+        let lost = f <= 0.0 && !self.bilateral;
+        if lost && !self.in_loss {
             self.in_loss = true;
             match self.losses.last() {
                 Some(&(s0, e0, x0, d0)) if t - e0 < self.merge_gap => {
@@ -785,7 +789,7 @@ impl Observer for ResultsCollector {
                         .map(|w| w.defect);
                 }
             }
-        } else if f > 0.0 && self.in_loss {
+        } else if !lost && self.in_loss {
             self.in_loss = false;
             self.losses
                 .push((self.loss_start, t, self.loss_x, self.loss_defect));

@@ -147,6 +147,7 @@ fn every_contact_model_gives_hertz_for_a_round_wheel_at_rest() {
         (ContactModel::SeedLiteral, 1e-2),
         (ContactModel::HertzTrajectory, 1e-9),
         (ContactModel::HertzProfile, 1e-9),
+        (ContactModel::HertzLinearised, 1e-9),
     ] {
         let mut c = presets::zygiene2015_smooth();
         c.contact.model = model;
@@ -330,5 +331,31 @@ fn the_single_mass_vehicle_carries_its_load_statically() {
         s.peak_contact_force_n > 2e5 && s.peak_contact_force_n < 8e5,
         "{}",
         s.peak_contact_force_n
+    );
+}
+
+#[test]
+fn linearised_contact_pulls_over_a_flat_where_hertz_loses_contact() {
+    // Issue 11 (Nielsen & Igeland 1995): the reference flat (100 mm, 100 km/h) on a rigid rail
+    // makes the non-linear Hertz wheel fly (contact losses); the linearised spring, bilateral,
+    // carries tension instead and reports no loss. One passage only: undamped on a rigid rail,
+    // each passage adds ~2θ_F V/ω ≈ 3.5 mm of amplitude to the linear oscillator, in phase or not.
+    use vtrack_core::config::ContactModel;
+    let run = |model| {
+        let mut c = presets::rigid_rail();
+        c.simulation.time_step = 1e-5;
+        c.simulation.duration = 0.2;
+        c.contact.points = 401;
+        c.contact.model = model;
+        common::simulate(&c, None).unwrap().summary
+    };
+    let hertz = run(ContactModel::HertzTrajectory);
+    let linear = run(ContactModel::HertzLinearised);
+    assert!(hertz.contact_loss_count > 0 && hertz.min_contact_force_n == 0.0);
+    assert_eq!(linear.contact_loss_count, 0);
+    assert!(
+        linear.min_contact_force_n < -1e4,
+        "{}",
+        linear.min_contact_force_n
     );
 }

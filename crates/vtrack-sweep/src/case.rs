@@ -177,16 +177,7 @@ fn set_flat(
     Ok(())
 }
 
-/// The length and depth of the first flat, m (depth of a chord flat from its geometry).
-pub fn flat_size(cfg: &Config) -> Option<(f64, f64)> {
-    let r = cfg.wheel.nominal_radius;
-    match cfg.wheel.defects.first()? {
-        WheelDefect::ChordFlat { length, .. } => Some((*length, flat::chord_depth(*length, r))),
-        WheelDefect::HaversineFlat { length, depth, .. }
-        | WheelDefect::ShallowFlat { length, depth, .. } => Some((*length, *depth)),
-        WheelDefect::Measured { .. } => None,
-    }
-}
+pub use vtrack_impact::flat_size;
 
 /// Places the first flat's impact at `fraction` of a bay (MODEL.md §10: the flat at material
 /// angle ψ_c reaches the contact when Ω t = ψ_c): the wheel starts [`RUN_UP_TIME`] of rolling

@@ -192,6 +192,10 @@ pub const PRESETS: &[(&str, &str, &str)] = &[
     ("load-speed", "m1 displacement amplitude and frequency against speed for wheel loads 50-150 kN (seed ch. 4)", LOAD_SPEED),
     ("impact-position", "spread of the peak force with where the flat strikes in the bay (0 = over a sleeper, 0.5 = mid-span)", IMPACT_POSITION),
     ("smoke", "four short impact cases (CI and a first try)", SMOKE),
+    ("kam-calibration", "the full-model cases the shipped KAM calibration is fitted on (Latin hypercube, mid-span)", KAM_CALIBRATION),
+    ("kam-holdout", "cases the KAM calibration did not see, to check it (V 20-120 km/h, L_F 20-120 mm, R_W 0.42-0.625 m, P0 50-150 kN)", KAM_HOLDOUT),
+    ("kam-vs-methods-156", "KAM, Hertz drop, Jenkins P1/P2 and the full model against speed: L_F 100 mm, depth 1.56 mm, R 0.475 m (seed ch. 4)", KAM_VS_METHODS_156),
+    ("kam-vs-methods-090", "the same with depth 0.9 mm and Nielsen's linear and non-linear contact as full-model runs (seed ch. 4)", KAM_VS_METHODS_090),
 ];
 
 /// A built-in sweep by name.
@@ -264,6 +268,104 @@ count = 11
 [[axis]]
 key = "vehicle.speed_kmh"
 values = [40, 80, 120]
+"#;
+
+const KAM_CALIBRATION: &str = r#"
+title = "KAM calibration: chord flats, impact at mid-span, reference track (R65, 0.5435 m, reference supports)"
+preset = "zygiene2015"
+set = ["simulation.time_step=1e-5", "contact.points=401"]
+mode = "impact"
+impact_bay_fraction = 0.5
+sampling = "latin-hypercube"
+samples = 240
+seed = 20151
+plots = ["impact_force_above_static_n", "kam_xi_c", "kam_l0_m", "psi_rad"]
+notes = ["Regenerate the shipped calibration: vtrack sweep --preset kam-calibration --out kam-cal && vtrack kam fit kam-cal --holdout kam-hold --out crates/vtrack-impact/calibration/reference.toml (after vtrack sweep --preset kam-holdout --out kam-hold)."]
+[[axis]]
+key = "vehicle.speed_kmh"
+from = 15
+to = 125
+[[axis]]
+key = "flat.length_mm"
+from = 15
+to = 125
+[[axis]]
+key = "wheel.nominal_radius"
+from = 0.40
+to = 0.65
+[[axis]]
+key = "vehicle.static_wheel_load_kn"
+from = 40
+to = 160
+"#;
+
+const KAM_HOLDOUT: &str = r#"
+title = "KAM check: cases the calibration did not see (chord flats, mid-span, reference track)"
+preset = "zygiene2015"
+set = ["simulation.time_step=1e-5", "contact.points=401"]
+mode = "impact"
+impact_bay_fraction = 0.5
+sampling = "sobol"
+samples = 100
+seed = 7
+plots = ["impact_force_above_static_n", "kam_f_max_n"]
+[[axis]]
+key = "vehicle.speed_kmh"
+from = 20
+to = 120
+[[axis]]
+key = "flat.length_mm"
+from = 20
+to = 120
+[[axis]]
+key = "wheel.nominal_radius"
+from = 0.42
+to = 0.625
+[[axis]]
+key = "vehicle.static_wheel_load_kn"
+from = 50
+to = 150
+"#;
+
+const KAM_VS_METHODS_156: &str = r#"
+title = "KAM against the other methods and the full model: L_F 100 mm, depth 1.56 mm, R 0.475 m, 100 kN, static load excluded (seed ch. 4)"
+preset = "zygiene2015"
+set = ["simulation.time_step=1e-5", "contact.points=401", "wheel.nominal_radius=0.475"]
+mode = "impact"
+impact_bay_fraction = 0.5
+plots = ["impact_force_above_static_n+kam_f_max_n+hertz_drop_n+hertz_drop_capped_n+jenkins_p1_n+jenkins_p2_n", "contact_loss_count"]
+notes = ["impact_force_above_static_n is the full model (winkler contact); the other lines are the closed-form methods on the same inputs. KAM uses the shipped calibration, fitted on chord flats: the 1.56 mm flat (shallower than the 2.64 mm chord of 100 mm on R 0.475 m) enters by the depth scaling of S.3.3, and 10 km/h lies below the calibrated speeds."]
+[[axis]]
+key = "vehicle.speed_kmh"
+values = [10, 20, 30, 40, 50, 60, 70, 80, 90, 100]
+[[axis]]
+key = "flat.length_mm"
+values = [100]
+[[axis]]
+key = "flat.depth_mm"
+values = [1.56]
+"#;
+
+const KAM_VS_METHODS_090: &str = r#"
+title = "KAM against Nielsen linear and non-linear (full-model runs), Hertz drop and Jenkins: L_F 100 mm, depth 0.9 mm, R 0.475 m, 100 kN, static load excluded (seed ch. 4)"
+preset = "zygiene2015"
+set = ["simulation.time_step=1e-5", "contact.points=401", "wheel.nominal_radius=0.475"]
+mode = "impact"
+impact_bay_fraction = 0.5
+plots = ["impact_force_above_static_n+kam_f_max_n+hertz_drop_n+hertz_drop_capped_n+jenkins_p1_n+jenkins_p2_n", "min_contact_force_n"]
+notes = ["contact.model: winkler = the full model; hertz-trajectory = Nielsen non-linear (one Hertz spring with loss of contact); hertz-linearised = Nielsen linear (the spring linearised at the static load, bilateral). The closed-form lines do not depend on the contact model and are drawn once."]
+[[axis]]
+key = "vehicle.speed_kmh"
+values = [10, 20, 30, 40, 43, 50, 56, 60, 70, 80, 90, 100]
+[[axis]]
+key = "contact.model"
+values = ["winkler", "hertz-trajectory", "hertz-linearised"]
+[[axis]]
+key = "flat.length_mm"
+values = [100]
+[[axis]]
+key = "flat.depth_mm"
+values = [0.9]
 "#;
 
 const SMOKE: &str = r#"

@@ -7,20 +7,22 @@ use vtrack_core::results::RunResults;
 use vtrack_core::spectrum::amplitude_spectrum;
 use vtrack_core::{Flow, Observer, RunStart, Step};
 
-/// Records, at every step, the leading wheel's contact force and the m1 and m2 displacements.
+/// Records, at every step, the leading wheel's contact force, the m1 and m2 displacements and
+/// the rail slope under the wheel.
 #[derive(Default)]
 pub struct Recorder {
     pub dt: f64,
     pub force: Vec<f64>,
     pub z1: Vec<f64>,
     pub z2: Vec<f64>,
+    pub slope: Vec<f64>,
 }
 
 impl Observer for Recorder {
     fn start(&mut self, run: &RunStart<'_>) {
         // Reserved once: the time loop stays allocation-free.
         self.dt = run.time_step;
-        for v in [&mut self.force, &mut self.z1, &mut self.z2] {
+        for v in [&mut self.force, &mut self.z1, &mut self.z2, &mut self.slope] {
             v.clear();
             v.reserve(run.steps + 1);
         }
@@ -30,6 +32,7 @@ impl Observer for Recorder {
         self.force.push(s.contact_force);
         self.z1.push(s.vehicle_displacement[0]);
         self.z2.push(s.vehicle_displacement[1]);
+        self.slope.push(s.rail_slope());
         Flow::Continue
     }
 }
@@ -112,6 +115,39 @@ pub const OUTPUTS: &[(&str, &str)] = &[
         "m1_acceleration_spectrum_peak_hz",
         "m1 acceleration spectrum peak",
     ),
+    (
+        "psi_rad",
+        "rail slope under the wheel where the largest impact's pulse starts (KAM's Ψ, rising ahead > 0)",
+    ),
+    (
+        "kam_xi_c",
+        "KAM curve fitted to the largest impact's pulse (force above static): peak position ξ_C",
+    ),
+    ("kam_n1", "fitted loading exponent n1 (zone impulse)"),
+    ("kam_n2", "fitted unloading exponent n2 (zone impulse)"),
+    ("kam_l0_m", "fitted interaction length L0 = V × pulse duration"),
+    (
+        "kam_pulse_rms",
+        "RMS of the fitted curve against the pulse, relative to its peak",
+    ),
+    (
+        "kam_f_max_n",
+        "KAM with the shipped calibration: peak force above static",
+    ),
+    (
+        "kam_in_domain",
+        "1 where the case lies in the shipped calibration's domain",
+    ),
+    (
+        "hertz_drop_n",
+        "Hertz drop impact of the unsprung mass at V sin θ_F",
+    ),
+    (
+        "hertz_drop_capped_n",
+        "Hertz drop impact with the free-fall cap",
+    ),
+    ("jenkins_p1_n", "Jenkins P1 − P0 (track derived from the configuration)"),
+    ("jenkins_p2_n", "Jenkins P2 − P0 (track derived from the configuration)"),
     ("newton_iterations_mean", "Newton iterations per step"),
     ("newton_iterations_max", "most Newton iterations in a step"),
     ("refactorisations", "factorisations of the system matrix"),
@@ -122,6 +158,12 @@ pub const OUTPUTS: &[(&str, &str)] = &[
     ),
     ("wall_time_s", "wall time of the case"),
 ];
+
+/// The shipped KAM calibration, parsed once per process.
+fn kam_calibration() -> &'static vtrack_impact::Calibration {
+    static CAL: std::sync::OnceLock<vtrack_impact::Calibration> = std::sync::OnceLock::new();
+    CAL.get_or_init(vtrack_impact::Calibration::reference)
+}
 
 /// The outputs of a finished case (None where the run has no such quantity).
 pub fn outputs(
@@ -185,6 +227,19 @@ pub fn outputs(
         let f = i.x_m / a;
         f - f.floor()
     });
+    // The KAM curve of the largest impact's pulse (MODEL.md §9, reading R3).
+    let shape = big.and_then(|i| {
+        let k = (i.time_s / dt).round() as usize;
+        let w = (0.002 / dt) as usize;
+        let (lo, hi) = (k.saturating_sub(w), (k + w + 1).min(rec.force.len()));
+        let peak = (lo..hi).max_by(|&a, &b| rec.force[a].total_cmp(&rec.force[b]))?;
+        vtrack_impact::shape::fit_pulse(&rec.force, dt, fs, cfg.vehicle.speed(), peak)
+    });
+    let psi = shape.and_then(|p| {
+        let k = ((p.t_start / dt).round() as usize).min(rec.slope.len().checked_sub(1)?);
+        Some(rec.slope[k].atan())
+    });
+    let methods = vtrack_impact::method_forces(cfg, kam_calibration());
     let v = |x: f64| Some(x);
     let pairs: Vec<(&str, Option<f64>)> = vec![
         ("speed_kmh", v(cfg.vehicle.speed_kmh)),
@@ -230,6 +285,21 @@ pub fn outputs(
             "m1_acceleration_spectrum_peak_hz",
             s.wheel_acceleration_spectrum_peak_hz,
         ),
+        ("psi_rad", psi),
+        ("kam_xi_c", shape.map(|p| p.curve.xi_c)),
+        ("kam_n1", shape.map(|p| p.curve.n1)),
+        ("kam_n2", shape.map(|p| p.curve.n2)),
+        ("kam_l0_m", shape.map(|p| p.curve.l0)),
+        ("kam_pulse_rms", shape.map(|p| p.rms)),
+        ("kam_f_max_n", methods.map(|m| m.kam)),
+        (
+            "kam_in_domain",
+            methods.map(|m| f64::from(u8::from(m.kam_in_domain))),
+        ),
+        ("hertz_drop_n", methods.map(|m| m.hertz_drop)),
+        ("hertz_drop_capped_n", methods.map(|m| m.hertz_drop_capped)),
+        ("jenkins_p1_n", methods.and_then(|m| m.jenkins_p1)),
+        ("jenkins_p2_n", methods.and_then(|m| m.jenkins_p2)),
         ("newton_iterations_mean", v(s.newton_iterations_mean)),
         ("newton_iterations_max", v(s.newton_iterations_max as f64)),
         ("refactorisations", v(s.refactorisations as f64)),

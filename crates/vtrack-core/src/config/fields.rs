@@ -230,7 +230,7 @@ pub const FIELDS: &[Field] = &[
     Field::new("track.midspan_contact.gap", "m", Range::Real(Bound::Closed(0.0), Bound::Closed(1.0)), "gap between rail and roadbed at mid-bay"),
     Field::new("track.midspan_contact.stiffness", "N/m", Range::Real(Bound::Open(0.0), Bound::Closed(1e11)), "rail-roadbed contact stiffness (est.)"),
     Field::new("track.midspan_contact.damping", "N s/m", Range::Real(Bound::Closed(0.0), Bound::Closed(1e8)), "rail-roadbed contact damping (est.)"),
-    Field::new("contact.model", "-", Range::Choice(&["winkler", "seed-literal", "hertz-trajectory", "hertz-profile"]), "wheel-rail contact law (MODEL.md §6)"),
+    Field::new("contact.model", "-", Range::Choice(&["winkler", "seed-literal", "hertz-trajectory", "hertz-profile", "hertz-linearised"]), "wheel-rail contact law (MODEL.md §6; hertz-linearised §9)"),
     Field::new("contact.hertz_constant", "N/m^1.5", Range::Real(Bound::Open(0.0), Bound::Closed(1e14)), "Hertz constant C_H given directly (omit to compute it from the elastic constants and radii)"),
     Field::new("contact.rail_crown_radius", "m", Range::Real(Bound::Closed(0.05), Bound::Closed(10.0)), "transverse crown radius of the rail head: elliptical Hertz (omit for circular Hertz with the wheel radius)"),
     Field::new("contact.wheel_transverse_radius", "m", Range::Real(Bound::Closed(0.05), Bound::Closed(100.0)), "transverse radius of the wheel tread (omit for a straight, cylindrical tread)"),

@@ -474,6 +474,10 @@ pub enum ContactModel {
     HertzTrajectory,
     /// One Hertz spring fed with the tread deviation as rail unevenness (§6.4).
     HertzProfile,
+    /// The Hertz spring of `hertz-trajectory` linearised about the static wheel load,
+    /// k_H = (3/2) C_H^(2/3) P0^(1/3), bilateral: it pulls and never loses contact (MODEL.md §9,
+    /// Nielsen & Igeland, JSV 187, 1995).
+    HertzLinearised,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

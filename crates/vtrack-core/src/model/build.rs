@@ -68,7 +68,9 @@ fn contact_setup(cfg: &Config) -> (ContactSetup, Friction) {
             ContactModel::SeedLiteral => PatchLaw::SeedLiteral,
             ContactModel::HertzTrajectory => PatchLaw::HertzTrajectory,
             ContactModel::HertzProfile => PatchLaw::HertzProfile,
+            ContactModel::HertzLinearised => PatchLaw::HertzLinearised,
         },
+        preload: cfg.vehicle.static_wheel_load,
         hertz: cfg.hertz_constant(),
         damping_factor: match cfg.contact.damping {
             ContactDamping::None => 0.0,

@@ -1,0 +1,652 @@
+//! A KAM calibration: the fitted parameters, the domain they were fitted on, and how well
+//! they reproduce the full model (MODEL.md §9). Two readings:
+//! - **R1**: [`R1`]'s effective (k, n, μ, cap exponent p) fitted by least squares to the
+//!   logarithm of the full model's F_max (peak minus static contact force); λ from the median
+//!   unloading exponent n2 of the per-impact curve fits ((n+1)/(n2+1)), κ_L from the median
+//!   L0/L_F (k rescaled so that F_max is unchanged by λ, which it cannot see);
+//! - **R3**: every impact's own curve (see [`crate::shape`]), then a regression of ln F_max,
+//!   ξ_C, ln(1 + n1), ln(1 + n2) and ln(L0/L_F) on logarithms of V, L_F, R_W and P0.
+//!
+//! Both apply the depth scaling Δ/Δ_F of S.3.3 on top. Ψ enters R1 through its formula; the
+//! calibration sweeps have Ψ = 0 by construction (their Ψ is what the full model's rail does,
+//! absorbed into the effective parameters), so Ψ is the seed's, not a fitted, dependence.
+
+use crate::fit::{self, Fit};
+use crate::kam::{KamCurve, R1};
+use crate::ImpactInput;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// The calibration that ships with vtrack (reference track; see its `source`).
+pub const REFERENCE_TOML: &str = include_str!("../calibration/reference.toml");
+
+/// Which reading of KAM a calibration uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Reading {
+    R1,
+    R3,
+}
+
+/// A regression of one curve parameter on [`features`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Regression {
+    pub coefficients: Vec<f64>,
+    pub std_errors: Vec<f64>,
+}
+
+impl Regression {
+    fn eval(&self, x: &[f64]) -> f64 {
+        self.coefficients.iter().zip(x).map(|(a, b)| a * b).sum()
+    }
+}
+
+/// R3: the regressions of the curve parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct R3 {
+    /// ln F_max on the full feature set.
+    pub ln_f_max: Regression,
+    /// ξ_C, ln(1 + n1), ln(1 + n2), ln(L0/L_F) on the first five features.
+    pub xi_c: Regression,
+    pub ln_n1: Regression,
+    pub ln_n2: Regression,
+    pub ln_l0: Regression,
+}
+
+/// Names of the R3 features, in order.
+pub const FEATURES: [&str; 13] = [
+    "1",
+    "ln(V/27.78 m/s)",
+    "ln(L_F/0.1 m)",
+    "ln(R_W/0.5 m)",
+    "ln(P0/100 kN)",
+    "ln(V)^2",
+    "ln(V) ln(L_F)",
+    "ln(V) ln(P0)",
+    "phi = ln(1 + (2a/L_F)^2), a the static Hertz half-length (steel)",
+    "phi ln(V)",
+    "ln(L_F)^2",
+    "ln(L_F) ln(P0)",
+    "ln(P0)^2",
+];
+
+/// Number of features of the shape regressions.
+const SHAPE_FEATURES: usize = 5;
+
+/// The R3 features of a case (logarithms about the reference case for conditioning; φ is
+/// the contact-patch term of [`crate::kam::PatchFilter`] with c = 2, q = 2).
+pub fn features(c: &ImpactInput) -> [f64; 13] {
+    let (lv, ll, lr, lp) = (
+        c.speed.ln(),
+        c.flat_length.ln(),
+        c.wheel_radius.ln(),
+        c.static_load.ln(),
+    );
+    let v = lv - 27.78f64.ln();
+    let l = ll - 0.1f64.ln();
+    let r = lr - 0.5f64.ln();
+    let p = lp - 1e5f64.ln();
+    // (2a/L)² = 4 R δ0 / L², δ0 = (P0/C_H)^(2/3), C_H = (4/3) E* √R: from the logarithms
+    // already taken (the same as PatchFilter::half_length, tested).
+    let ln_ch = (4.0 / 3.0 * crate::kam::STEEL_CONTACT_MODULUS).ln() + 0.5 * lr;
+    let phi = (4f64.ln() + lr + 2.0 / 3.0 * (lp - ln_ch) - 2.0 * ll)
+        .exp()
+        .ln_1p();
+    [
+        1.0,
+        v,
+        l,
+        r,
+        p,
+        v * v,
+        v * l,
+        v * p,
+        phi,
+        phi * v,
+        l * l,
+        l * p,
+        p * p,
+    ]
+}
+
+/// The inputs the calibration saw, with a closed range each.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Domain {
+    pub speed_kmh: [f64; 2],
+    pub flat_length_mm: [f64; 2],
+    pub wheel_radius_m: [f64; 2],
+    pub static_load_kn: [f64; 2],
+    /// |Ψ| the formula is trusted for, rad (the seed's dependence, not fitted).
+    pub psi_rad: [f64; 2],
+}
+
+impl Domain {
+    /// The inputs of a case outside the domain, each named with its value and range.
+    pub fn violations(&self, c: &ImpactInput) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut check = |name: &str, x: f64, r: [f64; 2], unit: &str| {
+            // A relative slack of 1e-9 keeps the domain's own corners inside.
+            let tol = 1e-9 * r[1].abs().max(r[0].abs());
+            if !(x >= r[0] - tol && x <= r[1] + tol) {
+                out.push(format!(
+                    "{name} = {x:.6} {unit} (calibrated {}–{} {unit})",
+                    r[0], r[1]
+                ));
+            }
+        };
+        check("speed", c.speed * 3.6, self.speed_kmh, "km/h");
+        check(
+            "flat length",
+            c.flat_length * 1e3,
+            self.flat_length_mm,
+            "mm",
+        );
+        check("wheel radius", c.wheel_radius, self.wheel_radius_m, "m");
+        check(
+            "static load",
+            c.static_load * 1e-3,
+            self.static_load_kn,
+            "kN",
+        );
+        check("psi", c.psi, self.psi_rad, "rad");
+        if c.depth_ratio() <= 0.0 {
+            out.push("flat depth must be positive".into());
+        }
+        out
+    }
+
+    /// One line naming the validity range.
+    pub fn describe(&self) -> String {
+        format!(
+            "V {}–{} km/h, L_F {}–{} mm, R_W {}–{} m, P0 {}–{} kN, Ψ {}–{} rad, Δ ≤ Δ_F (chord)",
+            self.speed_kmh[0],
+            self.speed_kmh[1],
+            self.flat_length_mm[0],
+            self.flat_length_mm[1],
+            self.wheel_radius_m[0],
+            self.wheel_radius_m[1],
+            self.static_load_kn[0],
+            self.static_load_kn[1],
+            self.psi_rad[0],
+            self.psi_rad[1]
+        )
+    }
+}
+
+/// Agreement of a calibration with the full model (F_max relative errors).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Quality {
+    pub cases: usize,
+    pub mean_abs_rel: f64,
+    pub rms_rel: f64,
+    pub max_rel: f64,
+    /// k-fold cross-validation: folds, mean absolute and largest relative error.
+    pub cv_folds: usize,
+    pub cv_mean_abs_rel: f64,
+    pub cv_max_rel: f64,
+    /// On a held-out sweep the fit did not see (absent until checked).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub holdout: Option<Holdout>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Holdout {
+    pub source: String,
+    pub cases: usize,
+    pub mean_abs_rel: f64,
+    pub max_rel: f64,
+}
+
+/// A KAM calibration (written by `vtrack kam fit`, read by `vtrack kam predict`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Calibration {
+    pub reading: Reading,
+    /// The track and vehicle the full model had.
+    pub track: String,
+    /// The sweep it was fitted on and the command that regenerates it.
+    pub source: String,
+    pub domain: Domain,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub r1: Option<R1>,
+    /// Standard errors of R1's fitted parameters (ln k, n, ln μ, p, ln c, q).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub r1_std_errors: BTreeMap<String, f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub r3: Option<R3>,
+    pub quality: Quality,
+    /// The other reading's quality on the same cases (which reading fits better).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub other_reading: Option<Quality>,
+}
+
+impl Calibration {
+    /// The calibration that ships (reference track R65, 0.5435 m, reference supports).
+    pub fn reference() -> Self {
+        Self::from_toml(REFERENCE_TOML).expect("the shipped calibration parses (tested)")
+    }
+
+    pub fn from_toml(text: &str) -> Result<Self, String> {
+        let c: Calibration = toml::from_str(text).map_err(|e| e.to_string())?;
+        match c.reading {
+            Reading::R1 if c.r1.is_none() => Err("reading = \"r1\" needs an [r1] table".into()),
+            Reading::R3 if c.r3.is_none() => Err("reading = \"r3\" needs an [r3] table".into()),
+            _ => Ok(c),
+        }
+    }
+
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a calibration serialises")
+    }
+
+    /// The KAM curve of a case (F_max above static, N).
+    pub fn curve(&self, c: &ImpactInput) -> KamCurve {
+        match self.reading {
+            Reading::R1 => self.r1.expect("checked on load").curve(c),
+            Reading::R3 => {
+                let r3 = self.r3.as_ref().expect("checked on load");
+                let x = features(c);
+                let xs = &x[..SHAPE_FEATURES];
+                KamCurve {
+                    f_max: r3.ln_f_max.eval(&x).exp() * c.depth_ratio(),
+                    xi_c: r3.xi_c.eval(xs).clamp(1e-3, 0.999),
+                    n1: (r3.ln_n1.eval(xs).exp() - 1.0).max(0.0),
+                    n2: (r3.ln_n2.eval(xs).exp() - 1.0).max(0.0),
+                    l0: r3.ln_l0.eval(xs).exp() * c.flat_length,
+                }
+            }
+        }
+    }
+
+    /// F_max of every case into `out`, N (no allocation).
+    pub fn f_max_batch(&self, cases: &[ImpactInput], out: &mut [f64]) {
+        match self.reading {
+            Reading::R1 => self.r1.expect("checked on load").f_max_batch(cases, out),
+            Reading::R3 => {
+                let r = &self.r3.as_ref().expect("checked on load").ln_f_max;
+                for (c, f) in cases.iter().zip(out.iter_mut()) {
+                    *f = r.eval(&features(c)).exp() * c.depth_ratio();
+                }
+            }
+        }
+    }
+}
+
+/// One full-model impact: its inputs, its F_max above static, and its fitted curve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    pub input: ImpactInput,
+    pub f_max: f64,
+    pub shape: Option<KamCurve>,
+}
+
+/// Relative errors of predictions against samples: (mean |e|, rms, max |e|).
+pub fn errors(pred: &[f64], samples: &[Sample]) -> (f64, f64, f64) {
+    let n = samples.len().max(1) as f64;
+    let e: Vec<f64> = pred
+        .iter()
+        .zip(samples)
+        .map(|(p, s)| p / s.f_max - 1.0)
+        .collect();
+    (
+        e.iter().map(|x| x.abs()).sum::<f64>() / n,
+        (e.iter().map(|x| x * x).sum::<f64>() / n).sqrt(),
+        e.iter().fold(0.0f64, |a, x| a.max(x.abs())),
+    )
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+/// Fits R1 (see the module doc) and returns it with the standard errors of
+/// (ln k, n, ln μ, p, ln c, q).
+pub fn fit_r1(samples: &[Sample]) -> Result<(R1, Fit), String> {
+    if samples.len() < 12 {
+        return Err(format!(
+            "R1 has 6 parameters: {} impacts are too few",
+            samples.len()
+        ));
+    }
+    let model = |p: &[f64]| R1 {
+        k: p[0].exp(),
+        n: p[1],
+        mass: p[2].exp(),
+        lambda: 1.0,
+        kappa_l: 1.0,
+        cap: Some(p[3]),
+        patch: Some(crate::kam::PatchFilter {
+            scale: p[4].exp(),
+            exponent: p[5],
+            contact_modulus: crate::kam::STEEL_CONTACT_MODULUS,
+        }),
+    };
+    let inputs: Vec<ImpactInput> = samples.iter().map(|s| s.input).collect();
+    let res = |p: &[f64], r: &mut [f64]| {
+        model(p).f_max_batch(&inputs, r);
+        for (x, s) in r.iter_mut().zip(samples) {
+            *x = (*x / s.f_max).ln();
+        }
+    };
+    // Start from k = 1e10, the unsprung mass of the reference vehicle, p = 2 (energies in
+    // series) and the patch filter at c = 1, q = 2. Several n starts guard against the
+    // shallow valley between k and n.
+    let bounds = [
+        (10.0, 40.0),
+        (0.3, 3.0),
+        (3.0, 9.0),
+        (1.0, 12.0),
+        (-3.0, 3.0),
+        (0.5, 8.0),
+    ];
+    let mut best: Option<Fit> = None;
+    for n0 in [0.8, 1.2, 1.5] {
+        let f = fit::levenberg_marquardt(
+            res,
+            &[(1e10f64).ln(), n0, 600f64.ln(), 2.0, 0.0, 2.0],
+            &bounds,
+            samples.len(),
+        );
+        if best.as_ref().is_none_or(|b| f.rms < b.rms) {
+            best = Some(f);
+        }
+    }
+    let f = best.expect("three starts");
+    let mut r1 = model(&f.params);
+    // Shape: λ from the unloading exponents, κ_L from the interaction lengths.
+    let n2 = median(
+        samples
+            .iter()
+            .filter_map(|s| s.shape.map(|c| c.n2))
+            .collect(),
+    );
+    let kl = median(
+        samples
+            .iter()
+            .filter_map(|s| s.shape.map(|c| c.l0 / s.input.flat_length))
+            .collect(),
+    );
+    if let Some(n2) = n2 {
+        let lambda = (r1.n + 1.0) / (n2 + 1.0);
+        // F_max ∝ k^(1/(n+1)) (1+λ)^(−n/(n+1)): keep it while λ moves from 1.
+        r1.k *= ((1.0 + lambda) / 2.0).powf(r1.n);
+        r1.lambda = lambda;
+    }
+    if let Some(kl) = kl {
+        r1.kappa_l = kl;
+    }
+    Ok((r1, f))
+}
+
+/// Fits R3 (see the module doc).
+pub fn fit_r3(samples: &[Sample]) -> Result<R3, String> {
+    if samples.len() < 2 * FEATURES.len() {
+        return Err(format!(
+            "R3 has {} features: {} impacts are too few",
+            FEATURES.len(),
+            samples.len()
+        ));
+    }
+    let rows: Vec<Vec<f64>> = samples
+        .iter()
+        .map(|s| features(&s.input).to_vec())
+        .collect();
+    let y: Vec<f64> = samples.iter().map(|s| s.f_max.ln()).collect();
+    let reg = |f: Fit| Regression {
+        coefficients: f.params,
+        std_errors: f.std_errors,
+    };
+    let fm = reg(fit::linear(&rows, &y));
+    let shaped: Vec<(Vec<f64>, KamCurve, f64)> = samples
+        .iter()
+        .filter_map(|s| {
+            s.shape.map(|c| {
+                (
+                    features(&s.input)[..SHAPE_FEATURES].to_vec(),
+                    c,
+                    s.input.flat_length,
+                )
+            })
+        })
+        .collect();
+    if shaped.len() < 2 * SHAPE_FEATURES {
+        return Err(format!(
+            "R3 needs the impacts' curve fits: {} of {} have one",
+            shaped.len(),
+            samples.len()
+        ));
+    }
+    let xs: Vec<Vec<f64>> = shaped.iter().map(|s| s.0.clone()).collect();
+    let on = |g: &dyn Fn(&KamCurve, f64) -> f64| {
+        let y: Vec<f64> = shaped.iter().map(|(_, c, l)| g(c, *l)).collect();
+        reg(fit::linear(&xs, &y))
+    };
+    Ok(R3 {
+        ln_f_max: fm,
+        xi_c: on(&|c, _| c.xi_c),
+        ln_n1: on(&|c, _| (1.0 + c.n1).ln()),
+        ln_n2: on(&|c, _| (1.0 + c.n2).ln()),
+        ln_l0: on(&|c, l| (c.l0 / l).ln()),
+    })
+}
+
+/// The domain spanned by the samples (Ψ: ±0.01 rad, the seed's dependence).
+pub fn domain_of(samples: &[Sample]) -> Domain {
+    let span = |g: &dyn Fn(&ImpactInput) -> f64, digits: f64| {
+        let (lo, hi) = samples
+            .iter()
+            .map(|s| g(&s.input))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            });
+        [
+            (lo * digits).round() / digits,
+            (hi * digits).round() / digits,
+        ]
+    };
+    Domain {
+        speed_kmh: span(&|c| c.speed * 3.6, 1e3),
+        flat_length_mm: span(&|c| c.flat_length * 1e3, 1e3),
+        wheel_radius_m: span(&|c| c.wheel_radius, 1e6),
+        static_load_kn: span(&|c| c.static_load * 1e-3, 1e3),
+        psi_rad: [-0.01, 0.01],
+    }
+}
+
+/// Quality of a calibration on its own samples plus `k`-fold cross-validation by refitting
+/// the same reading on k−1 folds.
+pub fn quality(cal: &Calibration, samples: &[Sample], k: usize) -> Result<Quality, String> {
+    let inputs: Vec<ImpactInput> = samples.iter().map(|s| s.input).collect();
+    let mut pred = vec![0.0; samples.len()];
+    cal.f_max_batch(&inputs, &mut pred);
+    let (mean, rms, max) = errors(&pred, samples);
+    let folds = fit::folds(samples.len(), k, 11);
+    let mut cv = vec![0.0; samples.len()];
+    for fold in 0..k {
+        let train: Vec<Sample> = samples
+            .iter()
+            .zip(&folds)
+            .filter(|(_, &f)| f != fold)
+            .map(|(s, _)| *s)
+            .collect();
+        let test: Vec<usize> = (0..samples.len()).filter(|&i| folds[i] == fold).collect();
+        let c = fit_reading(cal.reading, &train, cal.track.clone(), cal.source.clone())?;
+        for i in test {
+            cv[i] = c.curve(&samples[i].input).f_max;
+        }
+    }
+    let (cv_mean, _, cv_max) = errors(&cv, samples);
+    Ok(Quality {
+        cases: samples.len(),
+        mean_abs_rel: mean,
+        rms_rel: rms,
+        max_rel: max,
+        cv_folds: k,
+        cv_mean_abs_rel: cv_mean,
+        cv_max_rel: cv_max,
+        holdout: None,
+    })
+}
+
+/// Fits one reading and wraps it as a calibration (quality left empty).
+pub fn fit_reading(
+    reading: Reading,
+    samples: &[Sample],
+    track: String,
+    source: String,
+) -> Result<Calibration, String> {
+    let domain = domain_of(samples);
+    let mut cal = Calibration {
+        reading,
+        track,
+        source,
+        domain,
+        r1: None,
+        r1_std_errors: BTreeMap::new(),
+        r3: None,
+        quality: Quality::default(),
+        other_reading: None,
+    };
+    match reading {
+        Reading::R1 => {
+            let (r1, f) = fit_r1(samples)?;
+            cal.r1 = Some(r1);
+            for (name, s) in [
+                "ln_k",
+                "n",
+                "ln_mass",
+                "cap",
+                "ln_patch_scale",
+                "patch_exponent",
+            ]
+            .iter()
+            .zip(&f.std_errors)
+            {
+                cal.r1_std_errors.insert(name.to_string(), *s);
+            }
+        }
+        Reading::R3 => cal.r3 = Some(fit_r3(samples)?),
+    }
+    Ok(cal)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn synthetic(truth: &R1) -> Vec<Sample> {
+        let mut out = Vec::new();
+        for i in 0..120 {
+            let v = (20.0 + (i % 11) as f64 * 10.0) / 3.6;
+            let l = 0.02 + ((i * 7) % 10) as f64 * 0.01;
+            let r = 0.42 + ((i * 3) % 5) as f64 * 0.05;
+            let p = 5e4 + ((i * 5) % 6) as f64 * 2e4;
+            let input = ImpactInput::chord(v, l, r, p);
+            let curve = truth.curve(&input);
+            out.push(Sample {
+                input,
+                f_max: curve.f_max,
+                shape: Some(curve),
+            });
+        }
+        out
+    }
+
+    #[test]
+    fn r1_fit_recovers_known_parameters() {
+        // Synthetic impacts from a known R1 (values of the size the full model gives): the
+        // fit returns it (λ and κ_L from the curves, k through the λ rescaling).
+        let truth = R1 {
+            k: 2.0e9,
+            n: 1.1,
+            mass: 450.0,
+            lambda: 0.7,
+            kappa_l: 0.6,
+            cap: Some(3.0),
+            patch: Some(crate::kam::PatchFilter {
+                scale: 1.5,
+                exponent: 2.5,
+                contact_modulus: crate::kam::STEEL_CONTACT_MODULUS,
+            }),
+        };
+        let s = synthetic(&truth);
+        let (r1, f) = fit_r1(&s).unwrap();
+        assert!(f.rms < 1e-6, "{f:?}");
+        for (got, want) in [
+            (r1.k, truth.k),
+            (r1.n, truth.n),
+            (r1.mass, truth.mass),
+            (r1.lambda, truth.lambda),
+            (r1.kappa_l, truth.kappa_l),
+            (r1.cap.unwrap(), 3.0),
+            (r1.patch.unwrap().scale, 1.5),
+        ] {
+            assert!((got / want - 1.0).abs() < 1e-4, "{got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn r3_fit_is_exact_on_its_own_form_and_cross_validates() {
+        let truth = R1 {
+            k: 2.0e9,
+            n: 1.1,
+            mass: 450.0,
+            lambda: 0.7,
+            kappa_l: 0.6,
+            cap: None,
+            patch: None,
+        };
+        // Without the cap R1's ln F_max is linear in ln V and ln sin θ_F ≈ ln L_F − ln 2R:
+        // the regression reproduces it to the small-angle error.
+        let s = synthetic(&truth);
+        let cal = fit_reading(Reading::R3, &s, "t".into(), "s".into()).unwrap();
+        let q = quality(&cal, &s, 5).unwrap();
+        assert!(q.max_rel < 0.01 && q.cv_max_rel < 0.01, "{q:?}");
+        let text = cal.to_toml();
+        assert_eq!(Calibration::from_toml(&text).unwrap(), cal);
+    }
+
+    #[test]
+    fn patch_feature_is_the_hertz_half_length() {
+        let c = ImpactInput::chord(20.0, 0.04, 0.46, 8e4);
+        let a = crate::kam::PatchFilter::half_length(crate::kam::STEEL_CONTACT_MODULUS, 0.46, 8e4);
+        let phi = (2.0 * a / 0.04f64).powi(2).ln_1p();
+        assert!((features(&c)[8] / phi - 1.0).abs() < 1e-12);
+        // Hertz: C_H = (4/3)(1.154e11)√0.46 = 1.043e11, δ0 = (8e4/C_H)^(2/3) = 0.0838 mm,
+        // a = √(0.46 · 0.0838 mm) = 6.21 mm.
+        assert!((a - 6.21e-3).abs() < 0.01e-3, "{a}");
+    }
+
+    #[test]
+    fn domain_names_what_is_outside() {
+        let s = synthetic(&R1::rigid_hertz(1e11, 600.0));
+        let d = domain_of(&s);
+        assert_eq!(d.speed_kmh, [20.0, 120.0]);
+        assert!(d.violations(&s[0].input).is_empty());
+        let mut c = s[0].input;
+        c.speed = 200.0 / 3.6;
+        let v = d.violations(&c);
+        assert_eq!(v.len(), 1);
+        assert!(
+            v[0].contains("speed = 200") && v[0].contains("20–120 km/h"),
+            "{v:?}"
+        );
+    }
+
+    #[test]
+    fn the_shipped_calibration_parses_and_names_its_domain() {
+        let c = Calibration::reference();
+        assert!(c.domain.speed_kmh[0] <= 20.0 && c.domain.speed_kmh[1] >= 120.0);
+        assert!(c.source.contains("vtrack sweep"));
+    }
+}
