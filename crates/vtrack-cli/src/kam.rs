@@ -262,7 +262,7 @@ fn fit(
     };
     let _ = writeln!(
         text,
-        "vtrack kam fit: {} impacts of {}\n  reading {:?} (better cross-validated mean error than the other: {:.1} % against {:.1} %)",
+        "vtrack kam fit: {} impacts of {}\n  reading {:?}: cross-validated mean error {:.1} % (the other reading {:.1} %)",
         s.len(),
         dir.display(),
         cal.reading,
