@@ -22,13 +22,17 @@ pub enum KamAction {
         /// A second sweep the fit does not see, to report the held-out error.
         #[arg(long)]
         holdout: Option<PathBuf>,
+        /// A sweep of worn (shallow) flats: fits the depth correction on top (else worn flats
+        /// are scaled by S.3.3's Δ/Δ_F).
+        #[arg(long)]
+        worn: Option<PathBuf>,
         /// r1, r3 or best (lower cross-validated mean error).
         #[arg(long, default_value = "best")]
         reading: String,
         /// Folds of the cross-validation.
         #[arg(long, default_value_t = 5)]
         folds: usize,
-        /// The calibration file to write; its plots go to <stem>-plots/ beside it.
+        /// The calibration file to write; its plots go to `STEM-plots/` beside it.
         #[arg(long, default_value = "kam.toml")]
         out: PathBuf,
     },
@@ -113,10 +117,18 @@ pub fn run(action: KamAction) -> Result<String, Failure> {
         KamAction::Fit {
             dir,
             holdout,
+            worn,
             reading,
             folds,
             out,
-        } => fit(&dir, holdout.as_deref(), &reading, folds, &out),
+        } => fit(
+            &dir,
+            holdout.as_deref(),
+            worn.as_deref(),
+            &reading,
+            folds,
+            &out,
+        ),
         KamAction::Predict(p) => predict(&p),
         KamAction::Compare {
             dir,
@@ -212,6 +224,7 @@ fn samples(dir: &Path) -> Result<(Vec<Sample>, String), Failure> {
 fn fit(
     dir: &Path,
     holdout: Option<&Path>,
+    worn: Option<&Path>,
     reading: &str,
     folds: usize,
     out: &Path,
@@ -243,6 +256,15 @@ fn fit(
     cal.quality = q;
     cal.other_reading = Some(other_q);
     let mut text = String::new();
+    if let Some(w) = worn {
+        let (ws, _) = samples(w)?;
+        calibration::fit_depth(&mut cal, &ws, folds).map_err(invalid)?;
+        cal.source.push_str(&format!(
+            "; depth correction: {} worn-flat impacts of {}",
+            ws.len(),
+            w.display()
+        ));
+    }
     let hold = match holdout {
         Some(h) => {
             let (hs, _) = samples(h)?;
@@ -322,6 +344,29 @@ fn fit(
             h.source,
             100.0 * h.mean_abs_rel,
             100.0 * h.max_rel
+        );
+    }
+    if let (Some(g), Some(dq)) = (&cal.depth, &cal.depth_quality) {
+        let _ = writeln!(
+            text,
+            "  depth correction ln(F/F_new) = Σ g_i y_i on {} worn flats:",
+            dq.cases
+        );
+        for ((name, b), se) in calibration::DEPTH_FEATURES
+            .iter()
+            .zip(&g.coefficients)
+            .zip(&g.std_errors)
+        {
+            let _ = writeln!(text, "    {name:<62} {b:>10.4} ± {se:.4}");
+        }
+        let _ = writeln!(
+            text,
+            "  worn flats: mean |e| {:.1} %, max {:.1} %; {}-fold cross-validation {:.1} % / {:.1} %",
+            100.0 * dq.mean_abs_rel,
+            100.0 * dq.max_rel,
+            dq.cv_folds,
+            100.0 * dq.cv_mean_abs_rel,
+            100.0 * dq.cv_max_rel
         );
     }
     let _ = writeln!(text, "  domain: {}", cal.domain.describe());
@@ -619,6 +664,19 @@ fn predict_one(p: &Predict, m: &Methods) -> Result<String, Failure> {
             m.cal.reading
         );
         let _ = writeln!(text, "  valid for {}", m.cal.domain.describe());
+        let _ = writeln!(
+            text,
+            "  worn flats: {}",
+            match &m.cal.depth_quality {
+                Some(d) => format!(
+                    "depth correction fitted on {} full-model impacts (cross-validated mean error {:.1} %, max {:.1} %)",
+                    d.cases,
+                    100.0 * d.cv_mean_abs_rel,
+                    100.0 * d.cv_max_rel
+                ),
+                None => "scaled by Δ/Δ_F (S.3.3)".to_string(),
+            }
+        );
         let q = &m.cal.quality;
         let _ = writeln!(
             text,

@@ -42,7 +42,7 @@ fn main() {
     let c = cases(n);
     let mut out = vec![0.0; n];
     let cal = Calibration::reference();
-    rate("shipped calibration (R3), F_max", n, || {
+    rate("shipped calibration (R3 + depth), F_max", n, || {
         cal.f_max_batch(black_box(&c), &mut out);
         black_box(&out);
     });
@@ -58,6 +58,7 @@ fn main() {
             exponent: 2.6,
             contact_modulus: STEEL_CONTACT_MODULUS,
         }),
+        depth_exponent: None,
     };
     rate("R1 with free-fall cap and patch filter", n, || {
         r1.f_max_batch(black_box(&c), &mut out);

@@ -72,6 +72,37 @@ pub const FEATURES: [&str; 13] = [
     "ln(P0)^2",
 ];
 
+/// Names of the depth-correction terms (each vanishes for a new flat, Δ = Δ_F).
+pub const DEPTH_FEATURES: [&str; 8] = [
+    "q = ln(D/D_F)",
+    "q ln(V)",
+    "q ln(L_F)",
+    "q ln(P0)",
+    "q^2",
+    "q ln(V)^2",
+    "q ln(R_W)",
+    "q phi",
+];
+
+/// The depth-correction terms of a case (logarithms as in [`features`]).
+pub fn depth_features(c: &ImpactInput) -> [f64; 8] {
+    depth_terms(&features(c), c)
+}
+
+fn depth_terms(x: &[f64; 13], c: &ImpactInput) -> [f64; 8] {
+    let q = c.depth_ratio().ln();
+    let (v, l, r, p, phi) = (x[1], x[2], x[3], x[4], x[8]);
+    [q, q * v, q * l, q * p, q * q, q * v * v, q * r, q * phi]
+}
+
+/// The same case with a new flat's depth (Δ = Δ_F).
+pub fn as_new_flat(c: &ImpactInput) -> ImpactInput {
+    ImpactInput {
+        flat_depth: crate::chord_depth(c.flat_length, c.wheel_radius),
+        ..*c
+    }
+}
+
 /// Number of features of the shape regressions.
 const SHAPE_FEATURES: usize = 5;
 
@@ -121,6 +152,13 @@ pub struct Domain {
     pub static_load_kn: [f64; 2],
     /// |Ψ| the formula is trusted for, rad (the seed's dependence, not fitted).
     pub psi_rad: [f64; 2],
+    /// Δ/Δ_F: depth against the chord depth of the same length (1 = a new flat).
+    #[serde(default = "full_depth")]
+    pub depth_fraction: [f64; 2],
+}
+
+fn full_depth() -> [f64; 2] {
+    [1.0, 1.0]
 }
 
 impl Domain {
@@ -154,6 +192,17 @@ impl Domain {
         check("psi", c.psi, self.psi_rad, "rad");
         if c.depth_ratio() <= 0.0 {
             out.push("flat depth must be positive".into());
+        } else {
+            // Within 0.1 % of the range: a chord flat given by its rounded depth is a chord flat.
+            let (d, r) = (c.depth_ratio(), self.depth_fraction);
+            if d < r[0] - 1e-3 || d > r[1] + 1e-3 {
+                out.push(format!(
+                    "flat depth = {:.0} % of the chord's (calibrated {:.0}–{:.0} %)",
+                    100.0 * d,
+                    100.0 * r[0],
+                    100.0 * r[1]
+                ));
+            }
         }
         out
     }
@@ -161,7 +210,7 @@ impl Domain {
     /// One line naming the validity range.
     pub fn describe(&self) -> String {
         format!(
-            "V {}–{} km/h, L_F {}–{} mm, R_W {}–{} m, P0 {}–{} kN, Ψ {}–{} rad, Δ ≤ Δ_F (chord)",
+            "V {}–{} km/h, L_F {}–{} mm, R_W {}–{} m, P0 {}–{} kN, Ψ {}–{} rad, Δ/Δ_F {}–{}",
             self.speed_kmh[0],
             self.speed_kmh[1],
             self.flat_length_mm[0],
@@ -171,7 +220,9 @@ impl Domain {
             self.static_load_kn[0],
             self.static_load_kn[1],
             self.psi_rad[0],
-            self.psi_rad[1]
+            self.psi_rad[1],
+            self.depth_fraction[0],
+            self.depth_fraction[1]
         )
     }
 }
@@ -214,12 +265,18 @@ pub struct Calibration {
     pub domain: Domain,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub r1: Option<R1>,
-    /// Standard errors of R1's fitted parameters (ln k, n, ln μ, p, ln c, q).
+    /// Standard errors of R1's fitted parameters (ln k, n, ln μ, p, ln c, q[, β]).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub r1_std_errors: BTreeMap<String, f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub r3: Option<R3>,
     pub quality: Quality,
+    /// Correction for worn flats, ln(F/F_new) on [`DEPTH_FEATURES`] (absent: S.3.3's Δ/Δ_F).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth: Option<Regression>,
+    /// Its agreement with the full model on the worn flats it was fitted on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth_quality: Option<Quality>,
     /// The other reading's quality on the same cases (which reading fits better).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub other_reading: Option<Quality>,
@@ -246,6 +303,16 @@ impl Calibration {
 
     /// The KAM curve of a case (F_max above static, N).
     pub fn curve(&self, c: &ImpactInput) -> KamCurve {
+        if let Some(g) = &self.depth {
+            let mut k = self.new_flat_curve(&as_new_flat(c));
+            k.f_max *= g.eval(&depth_features(c)).exp();
+            return k;
+        }
+        self.new_flat_curve(c)
+    }
+
+    /// The curve of the base fit, worn flats by S.3.3.
+    fn new_flat_curve(&self, c: &ImpactInput) -> KamCurve {
         match self.reading {
             Reading::R1 => self.r1.expect("checked on load").curve(c),
             Reading::R3 => {
@@ -265,12 +332,24 @@ impl Calibration {
 
     /// F_max of every case into `out`, N (no allocation).
     pub fn f_max_batch(&self, cases: &[ImpactInput], out: &mut [f64]) {
-        match self.reading {
-            Reading::R1 => self.r1.expect("checked on load").f_max_batch(cases, out),
-            Reading::R3 => {
+        match (self.reading, &self.depth) {
+            (Reading::R1, None) => self.r1.expect("checked on load").f_max_batch(cases, out),
+            (Reading::R1, Some(g)) => {
+                let r1 = self.r1.expect("checked on load");
+                for (c, f) in cases.iter().zip(out.iter_mut()) {
+                    *f = r1.f_max(&as_new_flat(c)) * g.eval(&depth_features(c)).exp();
+                }
+            }
+            (Reading::R3, depth) => {
                 let r = &self.r3.as_ref().expect("checked on load").ln_f_max;
                 for (c, f) in cases.iter().zip(out.iter_mut()) {
-                    *f = r.eval(&features(c)).exp() * c.depth_ratio();
+                    let x = features(c);
+                    *f = match depth {
+                        // One exponential: ln F_new + the correction (features do not depend
+                        // on the depth).
+                        Some(g) => (r.eval(&x) + g.eval(&depth_terms(&x, c))).exp(),
+                        None => r.eval(&x).exp() * c.depth_ratio(),
+                    };
                 }
             }
         }
@@ -318,7 +397,12 @@ pub fn fit_r1(samples: &[Sample]) -> Result<(R1, Fit), String> {
             samples.len()
         ));
     }
+    // β of the depth scaling only where the samples have shallow flats (else it is not seen).
+    let depths = samples.iter().map(|s| s.input.depth_ratio());
+    let (dlo, dhi) = depths.fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
+    let with_depth = dhi - dlo > 0.05;
     let model = |p: &[f64]| R1 {
+        depth_exponent: with_depth.then(|| p[6]),
         k: p[0].exp(),
         n: p[1],
         mass: p[2].exp(),
@@ -341,7 +425,8 @@ pub fn fit_r1(samples: &[Sample]) -> Result<(R1, Fit), String> {
     // Start from k = 1e10, the unsprung mass of the reference vehicle, p = 2 (energies in
     // series) and the patch filter at c = 1, q = 2. Several n starts guard against the
     // shallow valley between k and n.
-    let bounds = [
+    // β starts at 1 (S.3.3).
+    let mut bounds = vec![
         (10.0, 40.0),
         (0.3, 3.0),
         (3.0, 9.0),
@@ -349,14 +434,16 @@ pub fn fit_r1(samples: &[Sample]) -> Result<(R1, Fit), String> {
         (-3.0, 3.0),
         (0.5, 8.0),
     ];
+    if with_depth {
+        bounds.push((0.0, 3.0));
+    }
     let mut best: Option<Fit> = None;
     for n0 in [0.8, 1.2, 1.5] {
-        let f = fit::levenberg_marquardt(
-            res,
-            &[(1e10f64).ln(), n0, 600f64.ln(), 2.0, 0.0, 2.0],
-            &bounds,
-            samples.len(),
-        );
+        let mut start = vec![(1e10f64).ln(), n0, 600f64.ln(), 2.0, 0.0, 2.0];
+        if with_depth {
+            start.push(1.0);
+        }
+        let f = fit::levenberg_marquardt(res, &start, &bounds, samples.len());
         if best.as_ref().is_none_or(|b| f.rms < b.rms) {
             best = Some(f);
         }
@@ -401,7 +488,12 @@ pub fn fit_r3(samples: &[Sample]) -> Result<R3, String> {
         .iter()
         .map(|s| features(&s.input).to_vec())
         .collect();
-    let y: Vec<f64> = samples.iter().map(|s| s.f_max.ln()).collect();
+    // S.3.3 undone: the regression is of the new flat's force (worn flats are the depth
+    // correction's business).
+    let y: Vec<f64> = samples
+        .iter()
+        .map(|s| (s.f_max / s.input.depth_ratio()).ln())
+        .collect();
     let reg = |f: Fit| Regression {
         coefficients: f.params,
         std_errors: f.std_errors,
@@ -440,6 +532,76 @@ pub fn fit_r3(samples: &[Sample]) -> Result<R3, String> {
     })
 }
 
+/// Fits the depth correction of `cal` to worn-flat impacts (ln of the full model's force over
+/// the calibration's new-flat force, on [`DEPTH_FEATURES`]), with its `k`-fold
+/// cross-validation, and widens the domain's depth range to theirs.
+pub fn fit_depth(cal: &mut Calibration, worn: &[Sample], k: usize) -> Result<(), String> {
+    if worn.len() < 3 * DEPTH_FEATURES.len() {
+        return Err(format!(
+            "the depth correction has {} terms: {} worn-flat impacts are too few",
+            DEPTH_FEATURES.len(),
+            worn.len()
+        ));
+    }
+    let base = Calibration {
+        depth: None,
+        ..cal.clone()
+    };
+    let rows: Vec<Vec<f64>> = worn
+        .iter()
+        .map(|s| depth_features(&s.input).to_vec())
+        .collect();
+    let y: Vec<f64> = worn
+        .iter()
+        .map(|s| (s.f_max / base.curve(&as_new_flat(&s.input)).f_max).ln())
+        .collect();
+    let fit_on = |idx: &[usize]| {
+        let r: Vec<Vec<f64>> = idx.iter().map(|&i| rows[i].clone()).collect();
+        let t: Vec<f64> = idx.iter().map(|&i| y[i]).collect();
+        let f = fit::linear(&r, &t);
+        Regression {
+            coefficients: f.params,
+            std_errors: f.std_errors,
+        }
+    };
+    let all: Vec<usize> = (0..worn.len()).collect();
+    let g = fit_on(&all);
+    let pred: Vec<f64> = worn
+        .iter()
+        .zip(&y)
+        .zip(&rows)
+        .map(|((s, yi), x)| s.f_max / yi.exp() * g.eval(x).exp())
+        .collect();
+    let (mean, rms, max) = errors(&pred, worn);
+    let folds = fit::folds(worn.len(), k, 13);
+    let mut cv = vec![0.0; worn.len()];
+    for fold in 0..k {
+        let train: Vec<usize> = all.iter().copied().filter(|&i| folds[i] != fold).collect();
+        let gf = fit_on(&train);
+        for i in all.iter().copied().filter(|&i| folds[i] == fold) {
+            cv[i] = worn[i].f_max / y[i].exp() * gf.eval(&rows[i]).exp();
+        }
+    }
+    let (cv_mean, _, cv_max) = errors(&cv, worn);
+    let lo = worn
+        .iter()
+        .map(|s| s.input.depth_ratio())
+        .fold(1.0f64, f64::min);
+    cal.domain.depth_fraction = [(lo * 1e3).floor() / 1e3, 1.0];
+    cal.depth = Some(g);
+    cal.depth_quality = Some(Quality {
+        cases: worn.len(),
+        mean_abs_rel: mean,
+        rms_rel: rms,
+        max_rel: max,
+        cv_folds: k,
+        cv_mean_abs_rel: cv_mean,
+        cv_max_rel: cv_max,
+        holdout: None,
+    });
+    Ok(())
+}
+
 /// The domain spanned by the samples (Ψ: ±0.01 rad, the seed's dependence).
 pub fn domain_of(samples: &[Sample]) -> Domain {
     let span = |g: &dyn Fn(&ImpactInput) -> f64, digits: f64| {
@@ -460,6 +622,7 @@ pub fn domain_of(samples: &[Sample]) -> Domain {
         wheel_radius_m: span(&|c| c.wheel_radius, 1e6),
         static_load_kn: span(&|c| c.static_load * 1e-3, 1e3),
         psi_rad: [-0.01, 0.01],
+        depth_fraction: span(&|c| c.depth_ratio(), 1e3),
     }
 }
 
@@ -515,6 +678,8 @@ pub fn fit_reading(
         r1_std_errors: BTreeMap::new(),
         r3: None,
         quality: Quality::default(),
+        depth: None,
+        depth_quality: None,
         other_reading: None,
     };
     match reading {
@@ -528,6 +693,7 @@ pub fn fit_reading(
                 "cap",
                 "ln_patch_scale",
                 "patch_exponent",
+                "depth_exponent",
             ]
             .iter()
             .zip(&f.std_errors)
@@ -551,7 +717,11 @@ mod tests {
             let l = 0.02 + ((i * 7) % 10) as f64 * 0.01;
             let r = 0.42 + ((i * 3) % 5) as f64 * 0.05;
             let p = 5e4 + ((i * 5) % 6) as f64 * 2e4;
-            let input = ImpactInput::chord(v, l, r, p);
+            let mut input = ImpactInput::chord(v, l, r, p);
+            // Every third flat is worn to 40–90 % of its chord depth.
+            if i % 3 == 0 {
+                input.flat_depth *= 0.4 + 0.1 * ((i / 3) % 6) as f64;
+            }
             let curve = truth.curve(&input);
             out.push(Sample {
                 input,
@@ -578,9 +748,12 @@ mod tests {
                 exponent: 2.5,
                 contact_modulus: crate::kam::STEEL_CONTACT_MODULUS,
             }),
+            depth_exponent: Some(0.6),
         };
         let s = synthetic(&truth);
         let (r1, f) = fit_r1(&s).unwrap();
+        let beta = r1.depth_exponent.unwrap();
+        assert!((beta - 0.6).abs() < 1e-4, "β {beta}");
         assert!(f.rms < 1e-6, "{f:?}");
         for (got, want) in [
             (r1.k, truth.k),
@@ -605,6 +778,7 @@ mod tests {
             kappa_l: 0.6,
             cap: None,
             patch: None,
+            depth_exponent: None,
         };
         // Without the cap R1's ln F_max is linear in ln V and ln sin θ_F ≈ ln L_F − ln 2R:
         // the regression reproduces it to the small-angle error.
@@ -628,10 +802,37 @@ mod tests {
     }
 
     #[test]
+    fn depth_correction_recovers_a_known_depth_exponent() {
+        // New flats fit the base; worn ones from the same R1 with F ∝ (Δ/Δ_F)^0.6 give
+        // ln(F/F_new) = 0.6 q: the coefficient of q is 0.6, the rest 0.
+        let truth = R1 {
+            depth_exponent: Some(0.6),
+            ..R1::rigid_hertz(2e9, 450.0)
+        };
+        let all = synthetic(&truth);
+        let (new, worn): (Vec<Sample>, Vec<Sample>) =
+            all.into_iter().partition(|s| s.input.depth_ratio() > 0.999);
+        let mut cal = fit_reading(Reading::R3, &new, "t".into(), "s".into()).unwrap();
+        fit_depth(&mut cal, &worn, 5).unwrap();
+        let g = cal.depth.as_ref().unwrap();
+        assert!((g.coefficients[0] - 0.6).abs() < 1e-9, "{g:?}");
+        let q = cal.depth_quality.as_ref().unwrap();
+        assert!(q.max_rel < 0.02 && q.cv_max_rel < 0.02, "{q:?}");
+        assert_eq!(cal.domain.depth_fraction, [0.4, 1.0]);
+        let inputs: Vec<ImpactInput> = worn.iter().map(|s| s.input).collect();
+        let mut batch = vec![0.0; inputs.len()];
+        cal.f_max_batch(&inputs, &mut batch);
+        for (b, c) in batch.iter().zip(&inputs) {
+            assert!((b / cal.curve(c).f_max - 1.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
     fn domain_names_what_is_outside() {
         let s = synthetic(&R1::rigid_hertz(1e11, 600.0));
         let d = domain_of(&s);
         assert_eq!(d.speed_kmh, [20.0, 120.0]);
+        assert_eq!(d.depth_fraction, [0.4, 1.0]);
         assert!(d.violations(&s[0].input).is_empty());
         let mut c = s[0].input;
         c.speed = 200.0 / 3.6;

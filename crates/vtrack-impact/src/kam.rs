@@ -107,6 +107,9 @@ pub struct R1 {
     /// Contact-patch filter of short flats (absent: none, as in the seed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub patch: Option<PatchFilter>,
+    /// β of the depth scaling (Δ/Δ_F)^β (absent: 1, the seed's S.3.3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth_exponent: Option<f64>,
 }
 
 /// F_max × L_F^q / (L_F^q + (c a)^q), a = √(R_W δ0) the Hertz half-length at the static load.
@@ -148,6 +151,7 @@ impl R1 {
             kappa_l: 1.0,
             cap: None,
             patch: None,
+            depth_exponent: None,
         }
     }
 
@@ -165,10 +169,11 @@ impl R1 {
     }
 
     /// The kinematic approach velocity V sin(θ_F + Ψ) and the free-fall velocity
-    /// √(2 (P0/μ) Δ_F) + V sin Ψ, m/s.
+    /// √(2 (P0/μ) Δ) + V sin Ψ through the flat's depth Δ (Δ_F for a new flat), m/s.
     pub fn velocities(&self, c: &ImpactInput) -> (f64, f64) {
         let (s, _, depth) = Self::angle(c);
-        let ff = (2.0 * c.static_load / self.mass * depth).sqrt() + c.speed * c.psi.sin();
+        let fall = c.flat_depth.min(depth);
+        let ff = (2.0 * c.static_load / self.mass * fall).sqrt() + c.speed * c.psi.sin();
         (c.speed * s, ff)
     }
 
@@ -207,7 +212,7 @@ impl R1 {
         KamCurve {
             f_max: self.k
                 * d.powf(self.n)
-                * c.depth_ratio()
+                * c.depth_ratio().powf(self.depth_exponent.unwrap_or(1.0))
                 * self.patch.map_or(1.0, |p| p.factor(c)),
             xi_c,
             n1: self.n,
@@ -232,13 +237,14 @@ impl R1 {
         let a = (self.k.ln() / n1 + e * (n1 * self.mass / (2.0 * (1.0 + self.lambda))).ln()).exp();
         let two_over_mass = 2.0 / self.mass;
         let cap = self.cap;
+        let beta = self.depth_exponent.unwrap_or(1.0);
         for (c, f) in cases.iter().zip(out.iter_mut()) {
             let (s, _, depth) = Self::angle(c);
             let vk = c.speed * s;
             let v2 = match cap {
                 None => vk * vk,
                 Some(p) => {
-                    let vf = (two_over_mass * c.static_load * depth).sqrt()
+                    let vf = (two_over_mass * c.static_load * c.flat_depth.min(depth)).sqrt()
                         + if c.psi == 0.0 {
                             0.0
                         } else {
@@ -261,7 +267,8 @@ impl R1 {
             } else {
                 0.0
             };
-            *f = a * v2.powf(e) * ratio * self.patch.map_or(1.0, |p| p.factor(c));
+            let scale = if beta == 1.0 { ratio } else { ratio.powf(beta) };
+            *f = a * v2.powf(e) * scale * self.patch.map_or(1.0, |p| p.factor(c));
         }
     }
 }

@@ -6,6 +6,7 @@
 //! - `flat.length_mm` / `flat.length` (m): the first flat of wheel.defects, its depth by the
 //!   definition's `flat_relation` (chord, rounded L²/16R, sagitta L²/8R; MODEL.md §4);
 //! - `flat.depth_mm` / `flat.depth` (m): a shallow flat of that depth (at most the chord's);
+//! - `flat.depth_fraction`: a shallow flat of that fraction of its chord depth (0, 1];
 //! - `vehicle.static_wheel_load_kn`: the static wheel load in kN;
 //! - `impact_bay_fraction`: where the (first) impact strikes, in bays from the sleeper
 //!   before it (0 over a sleeper, 0.5 at mid-span); impact mode only.
@@ -23,6 +24,7 @@ pub const DERIVED_KEYS: &[(&str, &str)] = &[
     ("flat.length", "m"),
     ("flat.depth_mm", "mm"),
     ("flat.depth", "m"),
+    ("flat.depth_fraction", "-"),
     ("vehicle.static_wheel_load_kn", "kN"),
     ("impact_bay_fraction", "-"),
 ];
@@ -83,6 +85,7 @@ pub fn prepare(base: &Config, d: &Definition, spec: &CaseSpec) -> Result<Case, S
     };
     let mut length = None;
     let mut depth = None;
+    let mut depth_fraction = None;
     let mut fraction = d.impact_bay_fraction;
     for (key, v) in &derived {
         let x = num(key, v)?;
@@ -91,13 +94,21 @@ pub fn prepare(base: &Config, d: &Definition, spec: &CaseSpec) -> Result<Case, S
             "flat.length" => length = Some(x),
             "flat.depth_mm" => depth = Some(x * 1e-3),
             "flat.depth" => depth = Some(x),
+            "flat.depth_fraction" => {
+                if x.is_nan() || x <= 0.0 || x > 1.0 {
+                    return Err(format!(
+                        "flat.depth_fraction = {x}: allowed (0, 1] (of the chord depth)"
+                    ));
+                }
+                depth_fraction = Some(x);
+            }
             "vehicle.static_wheel_load_kn" => cfg.vehicle.static_wheel_load = x * 1e3,
             "impact_bay_fraction" => fraction = x,
             _ => {}
         }
     }
-    if length.is_some() || depth.is_some() {
-        set_flat(&mut cfg, d.flat_relation, length, depth)?;
+    if length.is_some() || depth.is_some() || depth_fraction.is_some() {
+        set_flat(&mut cfg, d.flat_relation, length, depth, depth_fraction)?;
     }
     let placement = match d.mode {
         Mode::Impact => Some(place_impact(&mut cfg, d.impacts, fraction, d.run_up_time)?),
@@ -126,6 +137,7 @@ fn set_flat(
     relation: FlatRelation,
     length: Option<f64>,
     depth: Option<f64>,
+    depth_fraction: Option<f64>,
 ) -> Result<(), String> {
     let r = cfg.wheel.nominal_radius;
     let (old_len, angle) = match cfg.wheel.defects.first() {
@@ -148,6 +160,7 @@ fn set_flat(
         _ => (0.1, PI),
     };
     let l = length.unwrap_or(old_len);
+    let depth = depth.or(depth_fraction.map(|f| f * flat::chord_depth(l, r)));
     let flat = match (depth, relation) {
         (Some(dp), _) => WheelDefect::ShallowFlat {
             length: l,
@@ -289,17 +302,20 @@ mod tests {
     #[test]
     fn flat_relations_give_the_depths_of_vtrack_flat() {
         let mut c = base();
-        set_flat(&mut c, FlatRelation::Chord, Some(0.1), None).unwrap();
+        set_flat(&mut c, FlatRelation::Chord, Some(0.1), None, None).unwrap();
         // Chord depth of 100 mm on R = 0.495 m: 2.5317 mm (MODEL.md §4).
         assert!((flat_size(&c).unwrap().1 - 2.5317e-3).abs() < 1e-7);
-        set_flat(&mut c, FlatRelation::Rounded, Some(0.1), None).unwrap();
+        set_flat(&mut c, FlatRelation::Rounded, Some(0.1), None, None).unwrap();
         // L²/16R = 0.01 / 7.92 = 1.2626 mm.
         assert!((flat_size(&c).unwrap().1 - 1.2626e-3).abs() < 1e-7);
-        set_flat(&mut c, FlatRelation::Chord, Some(0.06), Some(0.5e-3)).unwrap();
+        set_flat(&mut c, FlatRelation::Chord, Some(0.06), Some(0.5e-3), None).unwrap();
         assert!(matches!(
             c.wheel.defects[0],
             WheelDefect::ShallowFlat { .. }
         ));
+        // flat.depth_fraction: 40 % of the chord depth of 100 mm on 0.495 m.
+        set_flat(&mut c, FlatRelation::Chord, Some(0.1), None, Some(0.4)).unwrap();
+        assert!((flat_size(&c).unwrap().1 - 0.4 * 2.5317e-3).abs() < 1e-7);
     }
 
     #[test]

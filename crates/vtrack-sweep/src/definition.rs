@@ -193,6 +193,7 @@ pub const PRESETS: &[(&str, &str, &str)] = &[
     ("impact-position", "spread of the peak force with where the flat strikes in the bay (0 = over a sleeper, 0.5 = mid-span)", IMPACT_POSITION),
     ("smoke", "four short impact cases (CI and a first try)", SMOKE),
     ("kam-calibration", "the full-model cases the shipped KAM calibration is fitted on (Latin hypercube, mid-span)", KAM_CALIBRATION),
+    ("kam-worn", "worn (shallow) flats for KAM's depth correction (Latin hypercube, 30-100 % of the chord depth, mid-span)", KAM_WORN),
     ("kam-holdout", "cases the KAM calibration did not see, to check it (V 20-120 km/h, L_F 20-120 mm, R_W 0.42-0.625 m, P0 50-150 kN)", KAM_HOLDOUT),
     ("kam-vs-methods-156", "KAM, Hertz drop, Jenkins P1/P2 and the full model against speed: L_F 100 mm, depth 1.56 mm, R 0.475 m (seed ch. 4)", KAM_VS_METHODS_156),
     ("kam-vs-methods-090", "the same with depth 0.9 mm and Nielsen's linear and non-linear contact as full-model runs (seed ch. 4)", KAM_VS_METHODS_090),
@@ -280,7 +281,7 @@ sampling = "latin-hypercube"
 samples = 240
 seed = 20151
 plots = ["impact_force_above_static_n", "kam_xi_c", "kam_l0_m", "psi_rad"]
-notes = ["Regenerate the shipped calibration: vtrack sweep --preset kam-calibration --out kam-cal && vtrack kam fit kam-cal --holdout kam-hold --out crates/vtrack-impact/calibration/reference.toml (after vtrack sweep --preset kam-holdout --out kam-hold)."]
+notes = ["Regenerate the shipped calibration: vtrack sweep --preset kam-calibration --out kam-cal, the same with kam-worn and kam-holdout, then vtrack kam fit kam-cal --worn kam-worn --holdout kam-hold --out crates/vtrack-impact/calibration/reference.toml."]
 [[axis]]
 key = "vehicle.speed_kmh"
 from = 15
@@ -297,6 +298,38 @@ to = 0.65
 key = "vehicle.static_wheel_load_kn"
 from = 40
 to = 160
+"#;
+
+const KAM_WORN: &str = r#"
+title = "KAM depth correction: worn flats, 30-100 % of the chord depth (shallow flats), mid-span, reference track"
+preset = "zygiene2015"
+set = ["simulation.time_step=1e-5", "contact.points=401"]
+mode = "impact"
+impact_bay_fraction = 0.5
+sampling = "latin-hypercube"
+samples = 400
+seed = 20151
+plots = ["impact_force_above_static_n", "flat_depth_m"]
+[[axis]]
+key = "vehicle.speed_kmh"
+from = 15
+to = 125
+[[axis]]
+key = "flat.length_mm"
+from = 15
+to = 125
+[[axis]]
+key = "wheel.nominal_radius"
+from = 0.40
+to = 0.65
+[[axis]]
+key = "vehicle.static_wheel_load_kn"
+from = 40
+to = 160
+[[axis]]
+key = "flat.depth_fraction"
+from = 0.3
+to = 1.0
 "#;
 
 const KAM_HOLDOUT: &str = r#"

@@ -347,6 +347,57 @@ fn sweep_preset(name: &str) -> PyResult<String> {
         .ok_or_else(|| PyValueError::new_err(format!("unknown sweep preset '{name}'")))
 }
 
+/// KAM for a batch of cases (SI in, SI out): F_max above static, ξ_C, n1, n2, L0, duration,
+/// and whether each case lies in the calibration's domain; the domain's description last.
+#[pyfunction]
+#[pyo3(signature = (speed, flat_length, flat_depth, wheel_radius, static_load, psi, calibration_toml=None))]
+#[allow(clippy::type_complexity)]
+fn kam_batch(
+    speed: Vec<f64>,
+    flat_length: Vec<f64>,
+    flat_depth: Vec<f64>,
+    wheel_radius: Vec<f64>,
+    static_load: Vec<f64>,
+    psi: Vec<f64>,
+    calibration_toml: Option<&str>,
+) -> PyResult<(Vec<[f64; 6]>, Vec<bool>, String)> {
+    let n = speed.len();
+    if [
+        flat_length.len(),
+        flat_depth.len(),
+        wheel_radius.len(),
+        static_load.len(),
+        psi.len(),
+    ]
+    .iter()
+    .any(|&m| m != n)
+    {
+        return Err(PyValueError::new_err(
+            "every input needs one value per case",
+        ));
+    }
+    let cal = match calibration_toml {
+        Some(t) => vtrack_impact::Calibration::from_toml(t).map_err(PyValueError::new_err)?,
+        None => vtrack_impact::Calibration::reference(),
+    };
+    let mut out = Vec::with_capacity(n);
+    let mut inside = Vec::with_capacity(n);
+    for i in 0..n {
+        let c = vtrack_impact::ImpactInput {
+            speed: speed[i],
+            flat_length: flat_length[i],
+            flat_depth: flat_depth[i],
+            wheel_radius: wheel_radius[i],
+            static_load: static_load[i],
+            psi: psi[i],
+        };
+        let k = cal.curve(&c);
+        out.push([k.f_max, k.xi_c, k.n1, k.n2, k.l0, k.duration(c.speed)]);
+        inside.push(cal.domain.violations(&c).is_empty());
+    }
+    Ok((out, inside, cal.domain.describe()))
+}
+
 #[pymodule]
 fn _vtrack(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -365,5 +416,6 @@ fn _vtrack(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_tables, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_preset, m)?)?;
+    m.add_function(wrap_pyfunction!(kam_batch, m)?)?;
     Ok(())
 }

@@ -171,3 +171,21 @@ def test_ctrl_c_interrupts_a_run_cleanly():
     out, _ = p.communicate(timeout=60)
     # The run looks for a pending signal every 4096 steps: a fraction of a second.
     assert p.returncode == 0 and out.startswith("interrupted after"), out
+
+
+def test_kam_equals_the_cli_and_refuses_outside_its_domain(tmp_path, vtrack_bin):
+    # One case through the CLI and the same through Python: the same shipped calibration.
+    out = subprocess.run([vtrack_bin, "kam", "predict", "--speed-kmh", "80",
+                          "--flat-length-mm", "60", "--radius-m", "0.46", "--load-kn", "90",
+                          "--out", str(tmp_path / "k")], capture_output=True, text=True,
+                         check=True).stdout
+    cli = float(out.split("F_max")[1].split("kN")[0])
+    k = vtrack.kam(80, 60, radius_m=0.46, load_kn=90)
+    assert abs(k.f_max_n[0] / 1e3 - cli) < 0.051
+    # Arrays broadcast, one row per case; larger flats strike harder.
+    many = vtrack.kam(80, [30, 60, 90], radius_m=0.46, load_kn=90)
+    assert list(many.flat_length_mm) == [30, 60, 90]
+    assert many.f_max_n.is_monotonic_increasing
+    with pytest.raises(ValueError, match="outside the calibrated domain"):
+        vtrack.kam(200, 60)
+    assert not vtrack.kam(200, 60, extrapolate=True).in_domain[0]

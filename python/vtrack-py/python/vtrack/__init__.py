@@ -31,6 +31,7 @@ __all__ = [
     "VtrackError",
     "Run",
     "config",
+    "kam",
     "presets",
     "run",
     "sweep",
@@ -193,3 +194,41 @@ def sweep(definition: Union[str, Mapping[str, Any], os.PathLike], jobs: Optional
     text, base = _definition(definition)
     _vtrack.sweep_run(text, base, Path(out), jobs or os.cpu_count() or 1)
     return pd.read_csv(Path(out) / "cases.csv")
+
+
+def kam(speed_kmh, flat_length_mm, radius_m=0.495, load_kn=100.0, depth_mm=None,
+        psi_rad=0.0, calibration: Optional[Union[str, os.PathLike]] = None,
+        extrapolate: bool = False) -> pd.DataFrame:
+    """KAM, the closed-form peak impact force of a flat (MODEL.md §9), for one case or arrays
+    of cases (numpy broadcasting): one row per case with the peak force above static
+    ``f_max_n``, the curve's ``xi_c``, ``n1``, ``n2``, ``l0_m``, ``duration_s`` and
+    ``in_domain``. ``depth_mm`` defaults to the chord depth of a new flat. ``calibration`` is a
+    TOML file written by ``vtrack kam fit`` (default: the shipped one). Cases outside the
+    calibrated domain raise ValueError naming it, unless ``extrapolate``.
+    """
+    v, l, r, w, p = np.broadcast_arrays(*(np.atleast_1d(np.asarray(x, dtype=float))
+                                          for x in (speed_kmh, flat_length_mm, radius_m,
+                                                    load_kn, psi_rad)))
+    length = l * 1e-3
+    h = length / (2.0 * r)
+    chord = r * h * h / (1.0 + np.sqrt(np.clip(1.0 - h * h, 0.0, None)))
+    depth = chord if depth_mm is None else np.broadcast_to(
+        np.asarray(depth_mm, dtype=float) * 1e-3, v.shape)
+    cal = None if calibration is None else Path(calibration).read_text()
+    rows, inside, domain = _vtrack.kam_batch(
+        (v / 3.6).tolist(), length.tolist(), np.asarray(depth).tolist(), r.tolist(),
+        (w * 1e3).tolist(), p.tolist(), cal)
+    inside = np.array(inside, dtype=bool)
+    if not extrapolate and not inside.all():
+        bad = int((~inside).sum())
+        raise ValueError(f"{bad} of {inside.size} cases lie outside the calibrated domain "
+                         f"({domain}); pass extrapolate=True to predict anyway")
+    out = pd.DataFrame(rows, columns=["f_max_n", "xi_c", "n1", "n2", "l0_m", "duration_s"])
+    out.insert(0, "speed_kmh", v)
+    out.insert(1, "flat_length_mm", l)
+    out.insert(2, "depth_mm", np.asarray(depth) * 1e3)
+    out.insert(3, "radius_m", r)
+    out.insert(4, "load_kn", w)
+    out["in_domain"] = inside
+    out.attrs["domain"] = domain
+    return out
