@@ -13,48 +13,21 @@ pub struct Fit {
     pub iterations: usize,
 }
 
-/// Solves the small dense system a x = b in place (Gaussian elimination, partial pivoting).
-/// Returns false when a is singular.
-pub fn solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
-    for col in 0..n {
-        let piv = (col..n)
-            .max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))
-            .unwrap();
-        if a[piv * n + col].abs() < 1e-300 || !a[piv * n + col].is_finite() {
-            return false;
-        }
-        if piv != col {
-            for k in 0..n {
-                a.swap(piv * n + k, col * n + k);
-            }
-            b.swap(piv, col);
-        }
-        for r in col + 1..n {
-            let f = a[r * n + col] / a[col * n + col];
-            for k in col..n {
-                a[r * n + k] -= f * a[col * n + k];
-            }
-            b[r] -= f * b[col];
-        }
-    }
-    for r in (0..n).rev() {
-        let mut s = b[r];
-        for k in r + 1..n {
-            s -= a[r * n + k] * b[k];
-        }
-        b[r] = s / a[r * n + r];
-    }
-    true
+/// Solves the small dense system a x = b (a row-major n×n) with the core's LU with partial
+/// pivoting; `b` becomes x. Returns false when a is singular.
+pub fn solve(a: &[f64], b: &mut [f64], n: usize) -> bool {
+    let mut lu = vtrack_core::dense::DenseLu::with_capacity(n);
+    lu.matrix_mut(n).copy_from_slice(&a[..n * n]);
+    lu.solve(n, b) && b.iter().all(|x| x.is_finite())
 }
 
 /// Inverse of a small dense symmetric positive matrix (None when singular).
 fn inverse(a: &[f64], n: usize) -> Option<Vec<f64>> {
     let mut inv = vec![0.0; n * n];
     for c in 0..n {
-        let mut m = a.to_vec();
         let mut e = vec![0.0; n];
         e[c] = 1.0;
-        if !solve(&mut m, &mut e, n) {
+        if !solve(a, &mut e, n) {
             return None;
         }
         for r in 0..n {
@@ -123,7 +96,7 @@ pub fn levenberg_marquardt(
                 a[d * np + d] += lambda * jtj[d * np + d].max(1e-12);
             }
             let mut step: Vec<f64> = jtr.iter().map(|x| -x).collect();
-            if !solve(&mut a, &mut step, np) {
+            if !solve(&a, &mut step, np) {
                 lambda *= 10.0;
                 continue;
             }
