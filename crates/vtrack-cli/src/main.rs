@@ -35,6 +35,7 @@ mod progress;
 mod report;
 mod spectra;
 mod sweep;
+mod wayside;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -181,6 +182,11 @@ enum Command {
         #[command(subcommand)]
         action: kam::KamAction,
     },
+    /// Wayside detector records: alarm rules, the flat behind each peak, agreement with KAM.
+    Wayside {
+        #[command(subcommand)]
+        action: wayside::WaysideAction,
+    },
     /// Print a complete, commented configuration to edit.
     Config {
         #[arg(long, default_value = "zygiene2015")]
@@ -287,6 +293,13 @@ fn command() -> ExitCode {
             radius_m,
             depth_mm,
         } => flat_table(length_mm, radius_m, depth_mm),
+        Command::Wayside { action } => match wayside::run(action) {
+            Ok(text) => {
+                out!("{text}");
+                ExitCode::SUCCESS
+            }
+            Err(kam::Failure(code, e)) => fail(code, &e),
+        },
         Command::Kam { action } => match kam::run(action) {
             Ok(text) => {
                 out!("{text}");

@@ -330,6 +330,13 @@ impl Calibration {
         }
     }
 
+    /// F_max of one case, N (the batch path: no shape terms).
+    pub fn f_max(&self, c: &ImpactInput) -> f64 {
+        let mut out = [0.0];
+        self.f_max_batch(std::slice::from_ref(c), &mut out);
+        out[0]
+    }
+
     /// F_max of every case into `out`, N (no allocation).
     pub fn f_max_batch(&self, cases: &[ImpactInput], out: &mut [f64]) {
         match (self.reading, &self.depth) {

@@ -1,0 +1,519 @@
+//! `vtrack wayside size | compare`: detector records in, alarms, sized flats and agreement
+//! statistics out (vtrack-wayside). Records stream: a file of any length is read once, row by
+//! row, and the output is written to a temporary file renamed at the end.
+
+use crate::kam::Failure;
+use crate::plot::Figure;
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufReader, BufWriter, IsTerminal, Read, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use vtrack_impact::{Calibration, ImpactInput};
+use vtrack_wayside::records::{read_csv, Mapping, ReadReport, Record};
+use vtrack_wayside::rules::{self, Rule};
+use vtrack_wayside::sizing::{Relation, Sizer, Status, Uncertainty, Verdict, LIMITS};
+use vtrack_wayside::stats;
+
+#[derive(clap::Subcommand)]
+pub enum WaysideAction {
+    /// Apply the alarm rules to every record and size the flat behind each peak (KAM).
+    Size(Size),
+    /// Records with workshop-measured flats: KAM's predicted peaks against the measured ones
+    /// (relative deviations, F-test, paired t-test, Bland–Altman, plots).
+    Compare(Common),
+}
+
+#[derive(clap::Args)]
+pub struct Common {
+    /// Detector records (CSV, `,` or `;`; see the schema in the README).
+    records: PathBuf,
+    /// Column mapping `field=column[:unit],...` (e.g. `speed=V:mph,peak=Fmax:kips`).
+    #[arg(long, default_value = "")]
+    columns: String,
+    /// Refuse the whole file at the first bad row.
+    #[arg(long)]
+    strict: bool,
+    /// Wheel radius where the records give no diameter, m.
+    #[arg(long = "radius-m", default_value_t = 0.46)]
+    radius_m: f64,
+    /// Static wheel load where the records give none, kN.
+    #[arg(long = "load-kn", default_value_t = 100.0)]
+    load_kn: f64,
+    /// Depth of a flat from its length: chord (new flat) or rounded (Zhu, L²/16R).
+    #[arg(long, default_value = "chord")]
+    relation: String,
+    /// KAM calibration (default: the shipped one).
+    #[arg(long)]
+    calibration: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "vtrack-wayside")]
+    out: PathBuf,
+}
+
+#[derive(clap::Args)]
+pub struct Size {
+    #[command(flatten)]
+    common: Common,
+    /// Rule sets: fra, trafikverket, ratio3 and TOML files, comma-separated.
+    #[arg(long, default_value = "fra,trafikverket,ratio3")]
+    rules: String,
+    /// Relative uncertainty of the track stiffness.
+    #[arg(long = "track-uncertainty", default_value_t = 0.10)]
+    track: f64,
+    /// Relative uncertainty of the measured peak.
+    #[arg(long = "measurement-uncertainty", default_value_t = 0.05)]
+    measurement: f64,
+    /// Relative error of KAM (default: the calibration's RMS against the full model).
+    #[arg(long = "model-uncertainty")]
+    model: Option<f64>,
+}
+
+pub fn run(a: WaysideAction) -> Result<String, Failure> {
+    match a {
+        WaysideAction::Size(s) => size(&s),
+        WaysideAction::Compare(c) => compare(&c),
+    }
+}
+
+fn invalid(m: impl Into<String>) -> Failure {
+    Failure(2, m.into())
+}
+fn usage(m: impl Into<String>) -> Failure {
+    Failure(1, m.into())
+}
+
+struct Opened {
+    mapping: Mapping,
+    delimiter: u8,
+    cal: Calibration,
+    relation: Relation,
+}
+
+fn open(c: &Common) -> Result<Opened, Failure> {
+    let mapping = Mapping::parse(&c.columns).map_err(invalid)?;
+    let mut head = [0u8; 4096];
+    let n = File::open(&c.records)
+        .and_then(|mut f| f.read(&mut head))
+        .map_err(|e| usage(format!("cannot read {}: {e}", c.records.display())))?;
+    let delimiter = vtrack_io::points::detect_delimiter(&String::from_utf8_lossy(&head[..n]));
+    let cal = match &c.calibration {
+        None => Calibration::reference(),
+        Some(p) => {
+            let t = std::fs::read_to_string(p)
+                .map_err(|e| usage(format!("cannot read {}: {e}", p.display())))?;
+            Calibration::from_toml(&t).map_err(|e| invalid(format!("{}: {e}", p.display())))?
+        }
+    };
+    if !(c.radius_m.is_finite() && (0.2..=1.0).contains(&c.radius_m)) {
+        return Err(invalid(format!(
+            "--radius-m = {}: allowed 0.2–1.0 m",
+            c.radius_m
+        )));
+    }
+    if !(c.load_kn.is_finite() && c.load_kn > 0.0) {
+        return Err(invalid(format!(
+            "--load-kn = {}: must be positive",
+            c.load_kn
+        )));
+    }
+    let relation = Relation::parse(&c.relation).map_err(invalid)?;
+    std::fs::create_dir_all(&c.out)
+        .map_err(|e| usage(format!("cannot create {}: {e}", c.out.display())))?;
+    Ok(Opened {
+        mapping,
+        delimiter,
+        cal,
+        relation,
+    })
+}
+
+/// A file written under a temporary name and renamed when complete (removed on failure).
+struct AtomicFile {
+    tmp: PathBuf,
+    dest: PathBuf,
+    w: BufWriter<File>,
+}
+
+impl AtomicFile {
+    fn create(dir: &Path, name: &str) -> Result<Self, Failure> {
+        let tmp = dir.join(format!(".{name}.tmp"));
+        let f = File::create(&tmp)
+            .map_err(|e| usage(format!("cannot write {}: {e}", tmp.display())))?;
+        Ok(Self {
+            tmp,
+            dest: dir.join(name),
+            w: BufWriter::new(f),
+        })
+    }
+
+    fn commit(self) -> Result<(), Failure> {
+        let Self { tmp, dest, w } = self;
+        let r = w
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|f| f.sync_all())
+            .and_then(|_| std::fs::rename(&tmp, &dest));
+        r.map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            usage(format!("cannot write {}: {e}", dest.display()))
+        })
+    }
+
+    fn abandon(self) {
+        let _ = std::fs::remove_file(&self.tmp);
+    }
+}
+
+fn read_all(c: &Common, o: &Opened, mut each: impl FnMut(&Record)) -> Result<ReadReport, Failure> {
+    let f = File::open(&c.records)
+        .map_err(|e| usage(format!("cannot read {}: {e}", c.records.display())))?;
+    let tty = std::io::stderr().is_terminal();
+    let mut n = 0u64;
+    let t0 = Instant::now();
+    let r = read_csv(
+        BufReader::new(f),
+        o.delimiter,
+        &o.mapping,
+        c.strict,
+        |rec| {
+            n += 1;
+            if tty && n.is_multiple_of(100_000) {
+                let _ = write!(
+                    std::io::stderr(),
+                    "\r  {n} records, {:.1} s",
+                    t0.elapsed().as_secs_f64()
+                );
+            }
+            each(rec);
+        },
+    )
+    .map_err(|e| invalid(format!("{}: {e}", c.records.display())));
+    if tty && n >= 100_000 {
+        let _ = write!(std::io::stderr(), "\r\x1b[2K");
+    }
+    r
+}
+
+fn report_bad(text: &mut String, r: &ReadReport) {
+    let _ = writeln!(
+        text,
+        "  {} records used, {} bad rows skipped",
+        r.used, r.bad_count
+    );
+    for (line, msg) in r.bad.iter().take(20) {
+        let _ = writeln!(text, "    line {line}: {msg}");
+    }
+    if r.bad_count > 20 {
+        let _ = writeln!(text, "    … {} more in bad_rows.csv", r.bad_count - 20);
+    }
+}
+
+fn write_bad(dir: &Path, r: &ReadReport) -> Result<(), Failure> {
+    let mut s = String::from("line,reason\n");
+    for (l, m) in &r.bad {
+        let _ = writeln!(s, "{l},\"{}\"", m.replace('"', "'"));
+    }
+    vtrack_io::run_dir::write_atomic(dir, "bad_rows.csv", s.as_bytes())
+        .map_err(|e| usage(e.to_string()))
+}
+
+fn size(s: &Size) -> Result<String, Failure> {
+    let c = &s.common;
+    let o = open(c)?;
+    let mut rule_list: Vec<Rule> = Vec::new();
+    for item in s.rules.split(',').map(str::trim).filter(|x| !x.is_empty()) {
+        if item.ends_with(".toml") {
+            let t = std::fs::read_to_string(item)
+                .map_err(|e| usage(format!("cannot read {item}: {e}")))?;
+            rule_list.extend(rules::from_toml(&t, item).map_err(invalid)?);
+        } else {
+            rule_list.extend(rules::builtin(item).map_err(invalid)?);
+        }
+    }
+    for (name, u) in [
+        ("--track-uncertainty", s.track),
+        ("--measurement-uncertainty", s.measurement),
+    ] {
+        if !(u.is_finite() && (0.0..0.9).contains(&u)) {
+            return Err(invalid(format!("{name} = {u}: allowed [0, 0.9)")));
+        }
+    }
+    let model = s.model.unwrap_or(o.cal.quality.rms_rel);
+    if !(model.is_finite() && (0.0..0.9).contains(&model)) {
+        return Err(invalid(format!(
+            "--model-uncertainty = {model}: allowed [0, 0.9)"
+        )));
+    }
+    let sizer = Sizer {
+        cal: &o.cal,
+        relation: o.relation,
+        uncertainty: Uncertainty {
+            track: s.track,
+            measurement: s.measurement,
+            model,
+        },
+        default_radius: c.radius_m,
+        default_static: c.load_kn * 1e3,
+    };
+    let mut sized = AtomicFile::create(&c.out, "sized.csv")?;
+    let mut alarms = AtomicFile::create(&c.out, "alarms.csv")?;
+    let _ = writeln!(sized.w, "line,station,time,train,vehicle,axle,side,speed_kmh,peak_kn,static_kn,dynamic_kn,status,flat_length_lo_mm,flat_length_mm,flat_length_hi_mm,flat_depth_mm,cfr_215_103f,rule_1520_depth,alarms");
+    let _ = writeln!(
+        alarms.w,
+        "line,station,train,vehicle,axle,side,speed_kmh,peak_kn,rule,condition,action,source"
+    );
+    let mut counts = std::collections::BTreeMap::<&'static str, u64>::new();
+    let mut rule_hits = vec![0u64; rule_list.len()];
+    let mut limit_hits = [[0u64; 2]; 2];
+    let mut io_err = None;
+    let verdict = |v: Verdict| match v {
+        Verdict::Within => "within",
+        Verdict::Possibly => "possibly",
+        Verdict::Exceeded => "exceeded",
+    };
+    let r = read_all(c, &o, |rec| {
+        let z = sizer.size(rec);
+        *counts.entry(z.status.name()).or_default() += 1;
+        let mut names = String::new();
+        for (k, rule) in rule_list.iter().enumerate() {
+            if rule.triggers(rec) == Some(true) {
+                rule_hits[k] += 1;
+                if !names.is_empty() {
+                    names.push(';');
+                }
+                names.push_str(&rule.name);
+                let _ = writeln!(
+                    alarms.w,
+                    "{},{},{},{},{},{},{:.3},{:.3},{},{},{},{}",
+                    rec.line,
+                    rec.station,
+                    rec.train,
+                    rec.vehicle,
+                    rec.axle,
+                    rec.side,
+                    rec.speed * 3.6,
+                    rec.peak * 1e-3,
+                    rule.name,
+                    rule.condition(),
+                    rule.action,
+                    rule.source
+                );
+            }
+        }
+        let (lo, best, hi) = match z.status {
+            Status::Sized { lo, best, hi, .. } => (
+                format!("{:.2}", lo * 1e3),
+                format!("{:.2}", best * 1e3),
+                format!("{:.2}", hi * 1e3),
+            ),
+            Status::BeyondRange { at_least: Some(lo) } => {
+                (format!("{:.2}", lo * 1e3), String::new(), String::new())
+            }
+            _ => (String::new(), String::new(), String::new()),
+        };
+        let depth = z
+            .depth
+            .map_or(String::new(), |d| format!("{:.3}", d.0 * 1e3));
+        let sized_ok = matches!(z.status, Status::Sized { .. });
+        if sized_ok {
+            for (k, v) in z.limits.iter().enumerate() {
+                match v {
+                    Verdict::Exceeded => limit_hits[k][0] += 1,
+                    Verdict::Possibly => limit_hits[k][1] += 1,
+                    Verdict::Within => {}
+                }
+            }
+        }
+        let lim = |k: usize| if sized_ok { verdict(z.limits[k]) } else { "" };
+        if let Err(e) = writeln!(
+            sized.w,
+            "{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.3},{},{lo},{best},{hi},{depth},{},{},{names}",
+            rec.line, rec.station, rec.time, rec.train, rec.vehicle, rec.axle, rec.side,
+            rec.speed * 3.6, rec.peak * 1e-3, z.static_load * 1e-3, z.dynamic * 1e-3, z.status.name(), lim(0), lim(1)
+        ) {
+            io_err.get_or_insert(e);
+        }
+    });
+    let r = match (r, io_err) {
+        (Ok(r), None) => r,
+        (Err(e), _) => {
+            sized.abandon();
+            alarms.abandon();
+            return Err(e);
+        }
+        (Ok(_), Some(e)) => {
+            sized.abandon();
+            alarms.abandon();
+            return Err(usage(format!("cannot write {}: {e}", c.out.display())));
+        }
+    };
+    sized.commit()?;
+    alarms.commit()?;
+    write_bad(&c.out, &r)?;
+    let mut text = format!("vtrack wayside size: {}\n", c.records.display());
+    report_bad(&mut text, &r);
+    let _ = writeln!(
+        text,
+        "  sizing by KAM ({:?}, {}); depth by the {} relation; uncertainties: position s(V) 0.8–7.3 %, track {:.0} %, measurement {:.0} %, model {:.1} %",
+        o.cal.reading,
+        o.cal.track,
+        c.relation,
+        100.0 * s.track,
+        100.0 * s.measurement,
+        100.0 * model
+    );
+    let _ = writeln!(text, "  valid for {}", o.cal.domain.describe());
+    for (k, v) in &counts {
+        let _ = writeln!(text, "  {k:<22} {v}");
+    }
+    for (k, lim) in LIMITS.iter().enumerate() {
+        let _ = writeln!(
+            text,
+            "  {}: exceeded {}, possibly {} (of the sized)",
+            lim.name, limit_hits[k][0], limit_hits[k][1]
+        );
+    }
+    for (rule, n) in rule_list.iter().zip(&rule_hits) {
+        let _ = writeln!(
+            text,
+            "  rule {:<22} {:>8} wheels ({}; {}) — {}",
+            rule.name,
+            n,
+            rule.condition(),
+            rule.source,
+            rule.action
+        );
+    }
+    let _ = writeln!(
+        text,
+        "  sized.csv, alarms.csv and bad_rows.csv in {}",
+        c.out.display()
+    );
+    Ok(text)
+}
+
+fn compare(c: &Common) -> Result<String, Failure> {
+    let o = open(c)?;
+    let mut meas = Vec::new();
+    let mut pred = Vec::new();
+    let mut speeds = Vec::new();
+    let mut csv = String::from("line,speed_kmh,static_kn,flat_length_mm,flat_depth_mm,measured_peak_kn,kam_peak_kn,relative_deviation,in_domain\n");
+    let mut outside = 0u64;
+    let mut without = 0u64;
+    let r = read_all(c, &o, |rec| {
+        let Some(l) = rec.flat_length else {
+            without += 1;
+            return;
+        };
+        let rad = rec.diameter.map_or(c.radius_m, |d| 0.5 * d);
+        let p0 = rec.static_force.unwrap_or(c.load_kn * 1e3);
+        let depth = rec.flat_depth.unwrap_or_else(|| o.relation.depth(l, rad));
+        let input = ImpactInput {
+            speed: rec.speed,
+            flat_length: l,
+            flat_depth: depth,
+            wheel_radius: rad,
+            static_load: p0,
+            psi: 0.0,
+        };
+        let inside = o.cal.domain.violations(&input).is_empty();
+        if !inside {
+            outside += 1;
+        }
+        let p = p0 + o.cal.f_max(&input);
+        let _ = writeln!(
+            csv,
+            "{},{:.3},{:.3},{:.3},{:.4},{:.3},{:.3},{:.5},{}",
+            rec.line,
+            rec.speed * 3.6,
+            p0 * 1e-3,
+            l * 1e3,
+            depth * 1e3,
+            rec.peak * 1e-3,
+            p * 1e-3,
+            p / rec.peak - 1.0,
+            u8::from(inside)
+        );
+        if inside {
+            meas.push(rec.peak);
+            pred.push(p);
+            speeds.push(rec.speed * 3.6);
+        }
+    })?;
+    vtrack_io::run_dir::write_atomic(&c.out, "comparison.csv", csv.as_bytes())
+        .map_err(|e| usage(e.to_string()))?;
+    let mut text = format!("vtrack wayside compare: {}\n", c.records.display());
+    report_bad(&mut text, &r);
+    let _ = writeln!(text, "  {} with a measured flat inside KAM's domain, {outside} outside it (not in the statistics), {without} without a measured flat", meas.len());
+    let Some(a) = stats::agreement(&pred, &meas) else {
+        return Err(invalid(format!(
+            "{}: fewer than 3 records with a measured flat inside the calibrated domain ({})",
+            c.records.display(),
+            o.cal.domain.describe()
+        )));
+    };
+    let _ = writeln!(
+        text,
+        "  relative deviation (KAM − measured)/measured: mean {:+.2} %, variance {:.5}",
+        100.0 * a.rel_mean,
+        a.rel_variance
+    );
+    let _ = writeln!(
+        text,
+        "  F-test of the variances: F = {:.4}, p = {:.4} ({} pairs)",
+        a.f, a.f_p, a.pairs
+    );
+    let _ = writeln!(
+        text,
+        "  paired t-test: t = {:.4}, df = {}, p = {:.4}",
+        a.t, a.t_df, a.t_p
+    );
+    let _ = writeln!(
+        text,
+        "  Bland–Altman: bias {:+.2} kN, 95 % limits of agreement {:+.2} … {:+.2} kN",
+        a.bias * 1e-3,
+        a.limits.0 * 1e-3,
+        a.limits.1 * 1e-3
+    );
+    let kn = |v: &[f64]| v.iter().map(|x| x * 1e-3).collect::<Vec<_>>();
+    let hi = meas.iter().chain(&pred).fold(0.0f64, |m, &x| m.max(x)) * 1e-3;
+    let lo = meas
+        .iter()
+        .chain(&pred)
+        .fold(f64::INFINITY, |m, &x| m.min(x))
+        * 1e-3;
+    let figs = [
+        (
+            "measured_vs_kam",
+            Figure::new(
+                "KAM against the detector: peak vertical force",
+                "measured peak, kN",
+                "KAM peak, kN",
+            )
+            .line("identity", vec![lo, hi], vec![lo, hi])
+            .scatter("records", kn(&meas), kn(&pred)),
+        ),
+        (
+            "deviation_vs_speed",
+            Figure::new(
+                "relative deviation against speed",
+                "speed, km/h",
+                "(KAM − measured)/measured, %",
+            )
+            .scatter(
+                "records",
+                speeds.clone(),
+                pred.iter()
+                    .zip(&meas)
+                    .map(|(p, m)| 100.0 * (p / m - 1.0))
+                    .collect(),
+            ),
+        ),
+    ];
+    for (stem, f) in &figs {
+        crate::output::write_figure(&c.out, stem, f).map_err(|e| usage(e.to_string()))?;
+    }
+    let _ = writeln!(text, "  comparison.csv and plots in {}", c.out.display());
+    Ok(text)
+}

@@ -1,0 +1,143 @@
+//! `vtrack wayside`: records in with units, rules, sizing, statistics; bad input refused
+//! with a message, no panic and no partial output.
+
+mod common;
+use common::{ok, scratch, vtrack};
+
+const RECORDS: &str = "station,train,axle,speed_kmh,peak_kn,static_kn,flat_length_mm\n\
+S1,T1,1,52,310,100,\n\
+S1,T1,2,52,140,100,\n\
+S1,T1,3,52,101,100,\n\
+S1,T2,1,80,420,110,80\n\
+S1,T2,2,x,300,100,\n\
+S1,T2,3,90,260,100,60\n\
+S1,T3,1,40,150,90,30\n\
+S1,T3,2,70,90,100,\n\
+S1,T3,3,110,230,95,50\n";
+
+#[test]
+fn size_reports_rows_rules_and_sized_flats() {
+    let d = scratch("wayside-size");
+    std::fs::write(d.join("r.csv"), RECORDS).unwrap();
+    let text = ok(&vtrack(&["wayside", "size", "r.csv", "--out", "o"], &d));
+    assert!(
+        text.contains("7 records used, 2 bad rows skipped"),
+        "{text}"
+    );
+    assert!(text.contains("line 6: speed = 'x' is not a number"));
+    assert!(text.contains("line 9: peak 90.0 kN is below the static force"));
+    assert!(
+        text.contains("rule FRA 90 kips                   1 wheels"),
+        "{text}"
+    );
+    let sized = std::fs::read_to_string(d.join("o/sized.csv")).unwrap();
+    assert_eq!(sized.lines().count(), 8, "header + 7 records");
+    assert!(sized.contains(",no flat indicated,"));
+    assert!(
+        sized.contains(",beyond range,"),
+        "420 kN at 80 km/h needs more than 125 mm"
+    );
+    let alarms = std::fs::read_to_string(d.join("o/alarms.csv")).unwrap();
+    assert_eq!(alarms.lines().filter(|l| l.starts_with("5,")).count(), 4);
+    // The same file in kips and mph through a mapping gives the same sizes.
+    let mut conv = String::from("V,F,P\n");
+    for (v, f, p) in [(52.0, 310.0, 100.0), (80.0, 420.0, 110.0)] {
+        conv.push_str(&format!(
+            "{},{},{}\n",
+            v / 1.609_344,
+            f / 4.448_221_615_260_5,
+            p / 4.448_221_615_260_5
+        ));
+    }
+    std::fs::write(d.join("k.csv"), conv).unwrap();
+    ok(&vtrack(
+        &[
+            "wayside",
+            "size",
+            "k.csv",
+            "--columns",
+            "speed=V:mph,peak=F:kips,static=P:kips",
+            "--out",
+            "k",
+        ],
+        &d,
+    ));
+    let a: Vec<String> = sized
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(13).unwrap().to_string())
+        .collect();
+    let k = std::fs::read_to_string(d.join("k/sized.csv")).unwrap();
+    let b: Vec<String> = k
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(13).unwrap().to_string())
+        .collect();
+    assert_eq!(a[0], b[0]);
+}
+
+#[test]
+fn bad_files_are_refused_without_partial_output() {
+    let d = scratch("wayside-bad");
+    std::fs::write(d.join("empty.csv"), "").unwrap();
+    std::fs::write(d.join("garbage.csv"), [0u8, 159, 146, 150, 10, 1, 2, 3]).unwrap();
+    std::fs::write(d.join("r.csv"), RECORDS).unwrap();
+    for (args, want) in [
+        (vec!["empty.csv"], "empty"),
+        (vec!["garbage.csv"], "not UTF-8"),
+        (
+            vec!["r.csv", "--columns", "peak=Fmax"],
+            "no column 'Fmax' for the required field peak",
+        ),
+        (
+            vec!["r.csv", "--columns", "peak=peak_kn:lbs"],
+            "unknown unit 'lbs'",
+        ),
+        (
+            vec!["r.csv", "--strict"],
+            "line 6: speed = 'x' is not a number",
+        ),
+        (vec!["missing.csv"], "cannot read"),
+        (
+            vec!["r.csv", "--rules", "fra,nope"],
+            "unknown rule set 'nope'",
+        ),
+    ] {
+        let out = format!("o-{}", want.len());
+        let mut a = vec!["wayside", "size"];
+        a.extend(&args);
+        a.extend(["--out", &out]);
+        let o = vtrack(&a, &d);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            matches!(o.status.code(), Some(1) | Some(2)),
+            "{args:?}: {:?} {e}",
+            o.status
+        );
+        assert!(e.contains(want), "{args:?}: {e}");
+        assert!(
+            !d.join(&out).join("sized.csv").exists(),
+            "{args:?}: partial output"
+        );
+        let leftovers: Vec<_> = std::fs::read_dir(d.join(&out))
+            .map(|r| r.flatten().map(|e| e.file_name()).collect())
+            .unwrap_or_default();
+        assert!(leftovers.is_empty(), "{args:?}: {leftovers:?}");
+    }
+}
+
+#[test]
+fn compare_gives_the_statistics() {
+    let d = scratch("wayside-compare");
+    std::fs::write(d.join("r.csv"), RECORDS).unwrap();
+    let text = ok(&vtrack(&["wayside", "compare", "r.csv", "--out", "c"], &d));
+    for want in [
+        "4 with a measured flat",
+        "F-test of the variances",
+        "paired t-test",
+        "Bland–Altman",
+    ] {
+        assert!(text.contains(want), "{want}: {text}");
+    }
+    assert!(d.join("c/comparison.csv").exists() && d.join("c/measured_vs_kam.svg").exists());
+}

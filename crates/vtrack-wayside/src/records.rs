@@ -1,0 +1,386 @@
+//! The records schema: one row per wheel passage.
+//!
+//! | field | default column | unit (default) | required |
+//! |---|---|---|---|
+//! | `station`, `time`, `train`, `vehicle`, `axle`, `side` | same names | text | no |
+//! | `speed` | `speed_kmh` | km/h (m/s, mph) | yes |
+//! | `peak` | `peak_kn` | kN (N, kips, tf) | yes: the peak vertical wheel force |
+//! | `static` | `static_kn` | kN | no: the static or mean wheel force, if the detector gives it |
+//! | `diameter` | `wheel_diameter_mm` | mm (m, in) | no |
+//! | `flat_length`, `flat_depth` | `flat_length_mm`, `flat_depth_mm` | mm (m, in) | no: a workshop measurement |
+//!
+//! A mapping `field=column[:unit]` (comma-separated, e.g. `speed=V:mph,peak=Fmax_kips:kips`)
+//! renames columns and sets units. Rows are read one at a time (a file of any length streams);
+//! a bad row (missing or non-numeric required value, non-finite or negative number, zero
+//! speed, peak below the static force, a row with the wrong number of cells) is reported with
+//! its line and skipped, or refuses the file in strict mode.
+
+use crate::units::{self, Unit};
+use std::io::Read;
+
+/// One wheel passage in SI units (texts as written).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Record {
+    /// Line of the file (header = 1).
+    pub line: u64,
+    pub station: String,
+    pub time: String,
+    pub train: String,
+    pub vehicle: String,
+    pub axle: String,
+    pub side: String,
+    /// m/s.
+    pub speed: f64,
+    /// Peak vertical force, N.
+    pub peak: f64,
+    /// Static (or mean) wheel force, N.
+    pub static_force: Option<f64>,
+    /// Wheel diameter, m.
+    pub diameter: Option<f64>,
+    /// Workshop-measured flat length and depth, m.
+    pub flat_length: Option<f64>,
+    pub flat_depth: Option<f64>,
+}
+
+/// The fields of the schema: name, default column, unit list, default unit, required.
+const TEXT_FIELDS: [&str; 6] = ["station", "time", "train", "vehicle", "axle", "side"];
+type NumField = (
+    &'static str,
+    &'static str,
+    &'static [Unit],
+    &'static str,
+    bool,
+);
+const NUM_FIELDS: [NumField; 6] = [
+    ("speed", "speed_kmh", units::SPEED, "km/h", true),
+    ("peak", "peak_kn", units::FORCE, "kN", true),
+    ("static", "static_kn", units::FORCE, "kN", false),
+    ("diameter", "wheel_diameter_mm", units::LENGTH, "mm", false),
+    ("flat_length", "flat_length_mm", units::LENGTH, "mm", false),
+    ("flat_depth", "flat_depth_mm", units::LENGTH, "mm", false),
+];
+
+/// Where each field is read from and in which unit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mapping {
+    text: Vec<(&'static str, String)>,
+    num: Vec<(&'static str, String, Unit, bool)>,
+}
+
+impl Default for Mapping {
+    fn default() -> Self {
+        Self {
+            text: TEXT_FIELDS.iter().map(|f| (*f, f.to_string())).collect(),
+            num: NUM_FIELDS
+                .iter()
+                .map(|(f, c, list, u, req)| {
+                    (
+                        *f,
+                        c.to_string(),
+                        units::find(list, u).expect("a listed unit"),
+                        *req,
+                    )
+                })
+                .collect(),
+        }
+    }
+}
+
+impl Mapping {
+    /// The default mapping changed by `field=column[:unit],...`.
+    pub fn parse(spec: &str) -> Result<Self, String> {
+        let mut m = Self::default();
+        for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            let (field, rest) = item
+                .split_once('=')
+                .ok_or_else(|| format!("--columns item '{item}': expected field=column[:unit]"))?;
+            let (column, unit) = match rest.rsplit_once(':') {
+                Some((c, u)) => (c.trim(), Some(u.trim())),
+                None => (rest.trim(), None),
+            };
+            if column.is_empty() {
+                return Err(format!("--columns item '{item}': no column name"));
+            }
+            let field = field.trim();
+            if let Some(t) = m.text.iter_mut().find(|t| t.0 == field) {
+                if unit.is_some() {
+                    return Err(format!("--columns {field}: a text field has no unit"));
+                }
+                t.1 = column.to_string();
+            } else if let Some(n) = m.num.iter_mut().find(|n| n.0 == field) {
+                n.1 = column.to_string();
+                if let Some(u) = unit {
+                    let list = NUM_FIELDS.iter().find(|f| f.0 == field).expect("listed").2;
+                    n.2 = units::find(list, u).map_err(|e| format!("--columns {field}: {e}"))?;
+                }
+            } else {
+                let mut names: Vec<&str> = TEXT_FIELDS.to_vec();
+                names.extend(NUM_FIELDS.iter().map(|f| f.0));
+                return Err(format!(
+                    "--columns: unknown field '{field}': one of {}",
+                    names.join(", ")
+                ));
+            }
+        }
+        Ok(m)
+    }
+
+    /// One line per field: column and unit.
+    pub fn describe(&self) -> String {
+        let mut parts: Vec<String> = self
+            .num
+            .iter()
+            .map(|(f, c, u, _)| format!("{f}={c} [{}]", u.name))
+            .collect();
+        parts.extend(self.text.iter().map(|(f, c)| format!("{f}={c}")));
+        parts.join(", ")
+    }
+}
+
+/// What reading a file gave: rows used, rows refused (line, reason).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ReadReport {
+    pub used: u64,
+    pub bad: Vec<(u64, String)>,
+    /// Bad rows beyond the first 1000 are counted, not kept.
+    pub bad_count: u64,
+}
+
+/// Reads records from CSV text in `input` (delimiter `,` or `;`, `#` comments), calling
+/// `each` for every good record (the same buffer, refilled: no allocation per row once warm).
+/// A missing column, an empty file or (in `strict` mode) any bad row is an error for the
+/// whole file; `each` has then seen only rows before it.
+pub fn read_csv<R: Read>(
+    input: R,
+    delimiter: u8,
+    mapping: &Mapping,
+    strict: bool,
+    mut each: impl FnMut(&Record),
+) -> Result<ReadReport, String> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .delimiter(delimiter)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .from_reader(input);
+    let header = rdr
+        .headers()
+        .map_err(|e| format!("line 1: {}", vtrack_io::points::csv_message(&e)))?
+        .clone();
+    if header.is_empty() || header.iter().all(str::is_empty) {
+        return Err("the file is empty: no header line".into());
+    }
+    let names: Vec<String> = header
+        .iter()
+        .map(|h| h.trim_start_matches('\u{feff}').to_string())
+        .collect();
+    let col = |c: &str| names.iter().position(|n| n == c);
+    let mut num_idx = Vec::new();
+    for (f, c, u, req) in &mapping.num {
+        match col(c) {
+            Some(i) => num_idx.push((*f, Some(i), u.to_si)),
+            None if *req => {
+                return Err(format!(
+                    "no column '{c}' for the required field {f} (columns: {}); map it with --columns {f}=COLUMN[:UNIT]",
+                    names.join(", ")
+                ))
+            }
+            None => num_idx.push((*f, None, u.to_si)),
+        }
+    }
+    let text_idx: Vec<Option<usize>> = mapping.text.iter().map(|(_, c)| col(c)).collect();
+    let mut report = ReadReport::default();
+    let mut rec = Record::default();
+    let mut row = csv::StringRecord::new();
+    loop {
+        let line = rdr.position().line() + 1;
+        match rdr.read_record(&mut row) {
+            Ok(false) => break,
+            Ok(true) => {}
+            Err(e) => {
+                let msg = vtrack_io::points::csv_message(&e);
+                if strict {
+                    return Err(format!("line {line}: {msg}"));
+                }
+                push_bad(&mut report, line, msg);
+                continue;
+            }
+        }
+        let line = row.position().map_or(line, |p| p.line());
+        match fill(&mut rec, &row, names.len(), &num_idx, &text_idx) {
+            Ok(()) => {
+                rec.line = line;
+                report.used += 1;
+                each(&rec);
+            }
+            Err(msg) => {
+                if strict {
+                    return Err(format!("line {line}: {msg} (--strict refuses the file)"));
+                }
+                push_bad(&mut report, line, msg);
+            }
+        }
+    }
+    if report.used == 0 && report.bad_count == 0 {
+        return Err("the file has a header but no records".into());
+    }
+    Ok(report)
+}
+
+fn push_bad(r: &mut ReadReport, line: u64, msg: String) {
+    r.bad_count += 1;
+    if r.bad.len() < 1000 {
+        r.bad.push((line, msg));
+    }
+}
+
+fn fill(
+    rec: &mut Record,
+    row: &csv::StringRecord,
+    width: usize,
+    num: &[(&str, Option<usize>, f64)],
+    text: &[Option<usize>],
+) -> Result<(), String> {
+    if row.len() != width {
+        return Err(format!("{} cells, the header has {width}", row.len()));
+    }
+    let mut vals = [None; 6];
+    for (k, (name, idx, scale)) in num.iter().enumerate() {
+        let Some(i) = idx else { continue };
+        let cell = &row[*i];
+        if cell.is_empty() {
+            continue;
+        }
+        let x: f64 = cell
+            .parse()
+            .map_err(|_| format!("{name} = '{cell}' is not a number"))?;
+        if !x.is_finite() {
+            return Err(format!("{name} = {cell} is not finite"));
+        }
+        if x < 0.0 {
+            return Err(format!("{name} = {cell} is negative"));
+        }
+        vals[k] = Some(x * scale);
+    }
+    let speed = vals[0].ok_or("speed is missing")?;
+    if speed == 0.0 {
+        return Err("speed is 0: a standing wheel strikes nothing".into());
+    }
+    let peak = vals[1].ok_or("peak is missing")?;
+    if let Some(s) = vals[2] {
+        if peak < s {
+            return Err(format!(
+                "peak {:.1} kN is below the static force {:.1} kN",
+                peak * 1e-3,
+                s * 1e-3
+            ));
+        }
+    }
+    rec.speed = speed;
+    rec.peak = peak;
+    rec.static_force = vals[2];
+    rec.diameter = vals[3];
+    rec.flat_length = vals[4];
+    rec.flat_depth = vals[5];
+    let fields = [
+        &mut rec.station,
+        &mut rec.time,
+        &mut rec.train,
+        &mut rec.vehicle,
+        &mut rec.axle,
+        &mut rec.side,
+    ];
+    for (f, idx) in fields.into_iter().zip(text) {
+        f.clear();
+        if let Some(i) = idx {
+            f.push_str(&row[*i]);
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(text: &str, m: &Mapping, strict: bool) -> Result<(Vec<Record>, ReadReport), String> {
+        let mut out = Vec::new();
+        let r = read_csv(text.as_bytes(), b',', m, strict, |r| out.push(r.clone()))?;
+        Ok((out, r))
+    }
+
+    #[test]
+    fn reads_with_a_mapping_and_units() {
+        let m = Mapping::parse("speed=V:mph,peak=F:kips,static=P:kips").unwrap();
+        let (r, rep) = read("train,V,F,P\nT1,50,80,30\n", &m, false).unwrap();
+        assert_eq!(rep.used, 1);
+        assert_eq!(r[0].train, "T1");
+        assert!((r[0].speed - 22.352).abs() < 1e-9);
+        assert!((r[0].peak - 355_857.729_220_84).abs() < 1e-6);
+        assert_eq!(r[0].line, 2);
+    }
+
+    #[test]
+    fn every_bad_row_kind_is_named_with_its_line() {
+        let text = "speed_kmh,peak_kn,static_kn\n\
+                    60,300,100\n\
+                    ,300,100\n\
+                    sixty,300,100\n\
+                    -5,300,100\n\
+                    60,80,100\n\
+                    60,inf,100\n\
+                    0,300,100\n\
+                    60,300\n\
+                    80,250,90\n";
+        let (r, rep) = read(text, &Mapping::default(), false).unwrap();
+        assert_eq!(rep.used, 2);
+        assert_eq!(r.iter().map(|x| x.line).collect::<Vec<_>>(), vec![2, 10]);
+        let lines: Vec<u64> = rep.bad.iter().map(|b| b.0).collect();
+        assert_eq!(lines, vec![3, 4, 5, 6, 7, 8, 9]);
+        let all: String = rep.bad.iter().map(|b| b.1.clone() + "\n").collect();
+        for want in [
+            "speed is missing",
+            "'sixty' is not a number",
+            "negative",
+            "below the static",
+            "not finite",
+            "speed is 0",
+            "2 cells",
+        ] {
+            assert!(all.contains(want), "{want}: {all}");
+        }
+        let e = read(text, &Mapping::default(), true).unwrap_err();
+        assert!(e.starts_with("line 3: speed is missing"), "{e}");
+    }
+
+    #[test]
+    fn whole_file_errors() {
+        assert!(read("", &Mapping::default(), false)
+            .unwrap_err()
+            .contains("empty"));
+        assert!(read("speed_kmh,peak_kn\n", &Mapping::default(), false)
+            .unwrap_err()
+            .contains("no records"));
+        let e = read("\u{1}\u{2}garbage\nxx\n", &Mapping::default(), false).unwrap_err();
+        assert!(e.contains("no column 'speed_kmh'"), "{e}");
+        let e = read(
+            "v,f\n1,2\n",
+            &Mapping::parse("speed=v,peak=F").unwrap(),
+            false,
+        )
+        .unwrap_err();
+        assert!(
+            e.contains("no column 'F' for the required field peak"),
+            "{e}"
+        );
+        assert!(Mapping::parse("speed")
+            .unwrap_err()
+            .contains("field=column"));
+        assert!(Mapping::parse("sped=v")
+            .unwrap_err()
+            .contains("unknown field 'sped'"));
+        assert!(Mapping::parse("peak=f:lb")
+            .unwrap_err()
+            .contains("unknown unit"));
+    }
+}
