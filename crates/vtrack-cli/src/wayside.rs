@@ -22,6 +22,24 @@ pub enum WaysideAction {
     /// Records with workshop-measured flats: KAM's predicted peaks against the measured ones
     /// (relative deviations, F-test, paired t-test, Bland–Altman, plots).
     Compare(Common),
+    /// A labelled synthetic record set from full-model runs (random flats, speeds, loads and
+    /// impact positions; five crib zones; sensor noise): test data for `size`.
+    Synth {
+        /// Passages to simulate.
+        #[arg(long, default_value_t = 500)]
+        passages: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Relative sensor noise σ of the recorded peak.
+        #[arg(long, default_value_t = 0.02)]
+        noise: f64,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Output folder (synthetic_records.csv).
+        #[arg(long, default_value = "vtrack-synth")]
+        out: PathBuf,
+    },
 }
 
 #[derive(clap::Args)]
@@ -73,6 +91,13 @@ pub fn run(a: WaysideAction) -> Result<String, Failure> {
     match a {
         WaysideAction::Size(s) => size(&s),
         WaysideAction::Compare(c) => compare(&c),
+        WaysideAction::Synth {
+            passages,
+            seed,
+            noise,
+            jobs,
+            out,
+        } => synth(passages, seed, noise, jobs, &out),
     }
 }
 
@@ -267,6 +292,8 @@ fn size(s: &Size) -> Result<String, Failure> {
     let mut rule_hits = vec![0u64; rule_list.len()];
     let mut limit_hits = [[0u64; 2]; 2];
     let mut io_err = None;
+    // Records with a known flat (workshop or synthetic): is it inside the sized interval?
+    let mut cover = Coverage::default();
     let verdict = |v: Verdict| match v {
         Verdict::Within => "within",
         Verdict::Possibly => "possibly",
@@ -275,6 +302,7 @@ fn size(s: &Size) -> Result<String, Failure> {
     let r = read_all(c, &o, |rec| {
         let z = sizer.size(rec);
         *counts.entry(z.status.name()).or_default() += 1;
+        cover.add(rec, &z.status);
         let mut names = String::new();
         for (k, rule) in rule_list.iter().enumerate() {
             if rule.triggers(rec) == Some(true) {
@@ -385,12 +413,86 @@ fn size(s: &Size) -> Result<String, Failure> {
             rule.action
         );
     }
+    cover.report(&mut text);
     let _ = writeln!(
         text,
         "  sized.csv, alarms.csv and bad_rows.csv in {}",
         c.out.display()
     );
     Ok(text)
+}
+
+/// How often a known flat length lies inside the sized interval, by whether a zone saw it.
+#[derive(Default)]
+struct Coverage {
+    /// [seen or unlabelled, not seen]: records with a known flat, sized, known inside.
+    known: [u64; 2],
+    sized: [u64; 2],
+    inside: [u64; 2],
+    unseen_status: std::collections::BTreeMap<&'static str, u64>,
+    widths: Vec<f64>,
+    ratios: Vec<f64>,
+}
+
+impl Coverage {
+    fn add(&mut self, rec: &Record, st: &Status) {
+        let Some(l) = rec.flat_length else { return };
+        let k = usize::from(rec.seen == Some(false));
+        self.known[k] += 1;
+        if k == 1 {
+            *self.unseen_status.entry(st.name()).or_default() += 1;
+        }
+        if let Status::Sized { lo, hi, .. } = *st {
+            self.sized[k] += 1;
+            if l >= lo && l <= hi {
+                self.inside[k] += 1;
+            }
+            if k == 0 {
+                self.widths.push((hi - lo) * 1e3);
+                self.ratios.push(hi / lo);
+            }
+        }
+    }
+
+    fn report(&mut self, text: &mut String) {
+        if self.known[0] + self.known[1] == 0 {
+            return;
+        }
+        let med = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+        };
+        let pct = |a: u64, b: u64| {
+            if b > 0 {
+                100.0 * a as f64 / b as f64
+            } else {
+                f64::NAN
+            }
+        };
+        let _ = writeln!(
+            text,
+            "  known flats seen by a zone (or unlabelled): {}; sized {}; true length inside the interval {} ({:.1} % of the sized); interval width median {:.1} mm, hi/lo median {:.2}",
+            self.known[0],
+            self.sized[0],
+            self.inside[0],
+            pct(self.inside[0], self.sized[0]),
+            med(&mut self.widths),
+            med(&mut self.ratios)
+        );
+        if self.known[1] > 0 {
+            let st: Vec<String> = self
+                .unseen_status
+                .iter()
+                .map(|(k, v)| format!("{k} {v}"))
+                .collect();
+            let _ = writeln!(
+                text,
+                "  known flats not seen by any zone: {} ({})",
+                self.known[1],
+                st.join(", ")
+            );
+        }
+    }
 }
 
 fn compare(c: &Common) -> Result<String, Failure> {
@@ -516,4 +618,73 @@ fn compare(c: &Common) -> Result<String, Failure> {
     }
     let _ = writeln!(text, "  comparison.csv and plots in {}", c.out.display());
     Ok(text)
+}
+
+fn synth(
+    passages: usize,
+    seed: u64,
+    noise: f64,
+    jobs: Option<usize>,
+    out: &Path,
+) -> Result<String, Failure> {
+    if !(1..=100_000).contains(&passages) {
+        return Err(invalid(format!(
+            "--passages = {passages}: allowed 1–100000"
+        )));
+    }
+    if !(noise.is_finite() && (0.0..0.5).contains(&noise)) {
+        return Err(invalid(format!("--noise = {noise}: allowed [0, 0.5)")));
+    }
+    let spec = vtrack_wayside::synth::SynthSpec {
+        passages,
+        seed,
+        noise,
+        ..Default::default()
+    };
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    std::fs::create_dir_all(out)
+        .map_err(|e| usage(format!("cannot create {}: {e}", out.display())))?;
+    let stop = crate::stop_flag();
+    let tty = std::io::stderr().is_terminal();
+    let t0 = Instant::now();
+    let progress = |d: usize, n: usize| {
+        if tty {
+            let _ = write!(
+                std::io::stderr(),
+                "\r  synthetic passages {d}/{n}, {:.0} s",
+                t0.elapsed().as_secs_f64()
+            );
+        }
+    };
+    let text = vtrack_wayside::synth::generate(
+        &spec,
+        &vtrack_core::presets::zygiene2015(),
+        jobs,
+        &stop,
+        &progress,
+    )
+    .map_err(|e| {
+        if stop.load(std::sync::atomic::Ordering::SeqCst) {
+            Failure(130, e)
+        } else {
+            invalid(e)
+        }
+    })?;
+    if tty {
+        let _ = write!(std::io::stderr(), "\r\x1b[2K");
+    }
+    vtrack_io::run_dir::write_atomic(out, "synthetic_records.csv", text.as_bytes())
+        .map_err(|e| usage(e.to_string()))?;
+    let seen = text
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(9) == Some("1"))
+        .count();
+    Ok(format!(
+        "vtrack wayside synth: {passages} SYNTHETIC passages (seed {seed}, V 20–120 km/h, L_F 20–120 mm chord flats, R_W 0.42–0.625 m, P0 50–150 kN, impact anywhere in the bay, five crib zones at 10–90 % of each bay, noise {:.1} %) in {:.0} s\n  {seen} impacts seen by a zone, {} not\n  {} (every row synthetic = 1)\n",
+        100.0 * noise,
+        t0.elapsed().as_secs_f64(),
+        passages - seen,
+        out.join("synthetic_records.csv").display()
+    ))
 }

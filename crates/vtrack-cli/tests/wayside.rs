@@ -141,3 +141,31 @@ fn compare_gives_the_statistics() {
     }
     assert!(d.join("c/comparison.csv").exists() && d.join("c/measured_vs_kam.svg").exists());
 }
+
+#[test]
+fn synth_then_size_reports_the_coverage() {
+    let d = scratch("wayside-synth");
+    let text = ok(&vtrack(
+        &[
+            "wayside",
+            "synth",
+            "--passages",
+            "4",
+            "--seed",
+            "3",
+            "--out",
+            "s",
+        ],
+        &d,
+    ));
+    assert!(text.contains("4 SYNTHETIC passages"), "{text}");
+    let recs = std::fs::read_to_string(d.join("s/synthetic_records.csv")).unwrap();
+    assert_eq!(recs.lines().count(), 5);
+    let text = ok(&vtrack(
+        &["wayside", "size", "s/synthetic_records.csv", "--out", "o"],
+        &d,
+    ));
+    assert!(text.contains("known flats seen by a zone"), "{text}");
+    let o = vtrack(&["wayside", "synth", "--passages", "0"], &d);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -9,10 +9,14 @@
 //!   a peak/mean ratio) and user thresholds;
 //! - [`sizing`]: the inverse: the flat length (and depth) that explains a measured peak, with
 //!   an interval, by KAM ([`vtrack_impact::Calibration`]); workshop limits on the sized flat;
-//! - [`stats`]: relative deviations, variance-ratio F-test, paired t-test, Bland–Altman.
+//! - [`stats`]: relative deviations, variance-ratio F-test, paired t-test, Bland–Altman;
+//! - [`detector`]: measuring zones (shear-difference cribs, instrumented rail seats) as an
+//!   observer of a run; [`synth`]: a labelled synthetic record set from full-model runs.
 
+pub mod detector;
 pub mod records;
 pub mod rules;
 pub mod sizing;
 pub mod stats;
+pub mod synth;
 pub mod units;

@@ -8,6 +8,7 @@
 //! | `static` | `static_kn` | kN | no: the static or mean wheel force, if the detector gives it |
 //! | `diameter` | `wheel_diameter_mm` | mm (m, in) | no |
 //! | `flat_length`, `flat_depth` | `flat_length_mm`, `flat_depth_mm` | mm (m, in) | no: a workshop measurement |
+//! | `seen` | `seen` | 0 or 1 | no: a synthetic set's label, whether a zone saw the impact |
 //!
 //! A mapping `field=column[:unit]` (comma-separated, e.g. `speed=V:mph,peak=Fmax_kips:kips`)
 //! renames columns and sets units. Rows are read one at a time (a file of any length streams);
@@ -40,6 +41,8 @@ pub struct Record {
     /// Workshop-measured flat length and depth, m.
     pub flat_length: Option<f64>,
     pub flat_depth: Option<f64>,
+    /// Synthetic sets only: whether a measuring zone saw the impact.
+    pub seen: Option<bool>,
 }
 
 /// The fields of the schema: name, default column, unit list, default unit, required.
@@ -51,13 +54,14 @@ type NumField = (
     &'static str,
     bool,
 );
-const NUM_FIELDS: [NumField; 6] = [
+const NUM_FIELDS: [NumField; 7] = [
     ("speed", "speed_kmh", units::SPEED, "km/h", true),
     ("peak", "peak_kn", units::FORCE, "kN", true),
     ("static", "static_kn", units::FORCE, "kN", false),
     ("diameter", "wheel_diameter_mm", units::LENGTH, "mm", false),
     ("flat_length", "flat_length_mm", units::LENGTH, "mm", false),
     ("flat_depth", "flat_depth_mm", units::LENGTH, "mm", false),
+    ("seen", "seen", units::NONE, "-", false),
 ];
 
 /// Where each field is read from and in which unit.
@@ -244,7 +248,7 @@ fn fill(
     if row.len() != width {
         return Err(format!("{} cells, the header has {width}", row.len()));
     }
-    let mut vals = [None; 6];
+    let mut vals = [None; 7];
     for (k, (name, idx, scale)) in num.iter().enumerate() {
         let Some(i) = idx else { continue };
         let cell = &row[*i];
@@ -282,6 +286,7 @@ fn fill(
     rec.diameter = vals[3];
     rec.flat_length = vals[4];
     rec.flat_depth = vals[5];
+    rec.seen = vals[6].map(|x| x != 0.0);
     let fields = [
         &mut rec.station,
         &mut rec.time,

@@ -85,6 +85,8 @@ pub enum Status {
         hi_clamped: bool,
     },
     NoFlat,
+    /// A labelled (synthetic) record whose impact no zone saw: not sized.
+    NotSeen,
     /// The peak needs a flat longer than the calibrated range; `at_least` is the length the
     /// interval's lower end gives where that end is still inside it, m.
     BeyondRange {
@@ -98,6 +100,7 @@ impl Status {
         match self {
             Status::Sized { .. } => "sized",
             Status::NoFlat => "no flat indicated",
+            Status::NotSeen => "not seen by a zone",
             Status::BeyondRange { .. } => "beyond range",
             Status::OutsideCalibration => "outside calibration",
         }
@@ -242,6 +245,10 @@ impl Sizer<'_> {
             depth: None,
             limits: [Verdict::Within; 2],
         };
+        if rec.seen == Some(false) {
+            out.status = Status::NotSeen;
+            return out;
+        }
         let dom = &self.cal.domain;
         let probe = ImpactInput {
             speed: rec.speed,

@@ -46,6 +46,12 @@ pub const SPEED: &[Unit] = &[
     },
 ];
 
+/// A plain number or flag (the synthetic `seen` label).
+pub const NONE: &[Unit] = &[Unit {
+    name: "-",
+    to_si: 1.0,
+}];
+
 pub const LENGTH: &[Unit] = &[
     Unit {
         name: "mm",
