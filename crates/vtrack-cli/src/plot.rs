@@ -203,10 +203,12 @@ impl Figure {
                     sy(*y)
                 );
             }
-            let _ = write!(
-                s,
-                r#"<path d="{d}" fill="none" stroke="{color}" stroke-width="1.3"/>"#
-            );
+            if !ser.points {
+                let _ = write!(
+                    s,
+                    r#"<path d="{d}" fill="none" stroke="{color}" stroke-width="1.3"/>"#
+                );
+            }
             let ly = TOP + 16.0 + 16.0 * i as f64;
             let _ = write!(
                 s,

@@ -503,11 +503,17 @@ fn compare(c: &Common) -> Result<String, Failure> {
     let mut csv = String::from("line,speed_kmh,static_kn,flat_length_mm,flat_depth_mm,measured_peak_kn,kam_peak_kn,relative_deviation,in_domain\n");
     let mut outside = 0u64;
     let mut without = 0u64;
+    let mut unseen = 0u64;
     let r = read_all(c, &o, |rec| {
         let Some(l) = rec.flat_length else {
             without += 1;
             return;
         };
+        if rec.seen == Some(false) {
+            // A labelled passage whose impact no zone saw: its reading is not the impact's.
+            unseen += 1;
+            return;
+        }
         let rad = rec.diameter.map_or(c.radius_m, |d| 0.5 * d);
         let p0 = rec.static_force.unwrap_or(c.load_kn * 1e3);
         let depth = rec.flat_depth.unwrap_or_else(|| o.relation.depth(l, rad));
@@ -547,7 +553,7 @@ fn compare(c: &Common) -> Result<String, Failure> {
         .map_err(|e| usage(e.to_string()))?;
     let mut text = format!("vtrack wayside compare: {}\n", c.records.display());
     report_bad(&mut text, &r);
-    let _ = writeln!(text, "  {} with a measured flat inside KAM's domain, {outside} outside it (not in the statistics), {without} without a measured flat", meas.len());
+    let _ = writeln!(text, "  {} with a measured flat inside KAM's domain, {outside} outside it (not in the statistics), {without} without a measured flat, {unseen} labelled not seen by a zone (left out)", meas.len());
     let Some(a) = stats::agreement(&pred, &meas) else {
         return Err(invalid(format!(
             "{}: fewer than 3 records with a measured flat inside the calibrated domain ({})",
@@ -585,6 +591,16 @@ fn compare(c: &Common) -> Result<String, Failure> {
         .chain(&pred)
         .fold(f64::INFINITY, |m, &x| m.min(x))
         * 1e-3;
+    let (speed_lo, speed_hi) = speeds
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let dev: Vec<f64> = pred
+        .iter()
+        .zip(&meas)
+        .map(|(p, m)| 100.0 * (p / m - 1.0))
+        .collect();
     let figs = [
         (
             "measured_vs_kam",
@@ -603,20 +619,22 @@ fn compare(c: &Common) -> Result<String, Failure> {
                 "speed, km/h",
                 "(KAM − measured)/measured, %",
             )
-            .scatter(
-                "records",
-                speeds.clone(),
-                pred.iter()
-                    .zip(&meas)
-                    .map(|(p, m)| 100.0 * (p / m - 1.0))
-                    .collect(),
-            ),
+            .line("0", vec![speed_lo, speed_hi], vec![0.0, 0.0])
+            .scatter("records", speeds.clone(), dev.clone()),
         ),
+        ("deviation_histogram", histogram(&dev)),
     ];
     for (stem, f) in &figs {
         crate::output::write_figure(&c.out, stem, f).map_err(|e| usage(e.to_string()))?;
     }
-    let _ = writeln!(text, "  comparison.csv and plots in {}", c.out.display());
+    let page = report_page(&c.records, &o.cal, &a, outside, without, &figs);
+    vtrack_io::run_dir::write_atomic(&c.out, "report.html", page.as_bytes())
+        .map_err(|e| usage(e.to_string()))?;
+    let _ = writeln!(
+        text,
+        "  comparison.csv, plots and report.html in {}",
+        c.out.display()
+    );
     Ok(text)
 }
 
@@ -687,4 +705,113 @@ fn synth(
         passages - seen,
         out.join("synthetic_records.csv").display()
     ))
+}
+
+/// Relative deviations as a histogram (a step line over 5 %-wide bins).
+fn histogram(dev: &[f64]) -> Figure {
+    let w = 5.0;
+    let lo = (dev.iter().fold(f64::INFINITY, |a, &b| a.min(b)) / w).floor() * w;
+    let hi = (dev.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)) / w).floor() * w + w;
+    let n = (((hi - lo) / w).round() as usize).clamp(1, 200);
+    let mut count = vec![0.0; n];
+    for d in dev {
+        count[(((d - lo) / w) as usize).min(n - 1)] += 1.0;
+    }
+    let (mut x, mut y) = (vec![lo], vec![0.0]);
+    for (k, c) in count.iter().enumerate() {
+        let a = lo + k as f64 * w;
+        x.extend([a, a + w]);
+        y.extend([*c, *c]);
+    }
+    x.push(hi);
+    y.push(0.0);
+    Figure::new(
+        "relative deviations",
+        "(KAM − measured)/measured, % (5 % bins)",
+        "records",
+    )
+    .line("count", x, y)
+}
+
+fn report_page(
+    records: &Path,
+    cal: &Calibration,
+    a: &stats::Agreement,
+    outside: u64,
+    without: u64,
+    figs: &[(&str, Figure)],
+) -> String {
+    let esc = crate::plot::esc;
+    let mut h = String::from("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>vtrack wayside compare</title>\n");
+    h.push_str(crate::report::STYLE);
+    h.push_str("</head><body>\n<h1>KAM against detector records</h1>\n");
+    let _ = writeln!(
+        h,
+        "<p>{} — {} records with a measured flat inside KAM's domain ({} outside it, {} without a measured flat). KAM: reading {:?}, {}; valid for {}.</p>",
+        esc(&records.display().to_string()),
+        a.pairs,
+        outside,
+        without,
+        cal.reading,
+        esc(&cal.track),
+        esc(&cal.domain.describe())
+    );
+    h.push_str("<table><tr><th>statistic</th><th>value</th><th>meaning</th></tr>\n");
+    let rows = [
+        (
+            "relative deviation, mean",
+            format!("{:+.2} %", 100.0 * a.rel_mean),
+            "(KAM − measured)/measured",
+        ),
+        (
+            "relative deviation, variance",
+            format!("{:.5}", a.rel_variance),
+            "sample variance",
+        ),
+        (
+            "F = var(KAM)/var(measured)",
+            format!("{:.4}", a.f),
+            "variance ratio",
+        ),
+        (
+            "F-test p (two-sided)",
+            format!("{:.4}", a.f_p),
+            "p ≥ 0.05: the variances differ insignificantly",
+        ),
+        (
+            "paired t",
+            format!("{:.4} (df {})", a.t, a.t_df),
+            "mean difference over its standard error",
+        ),
+        (
+            "paired t-test p (two-sided)",
+            format!("{:.4}", a.t_p),
+            "p ≥ 0.05: no significant bias",
+        ),
+        (
+            "Bland–Altman bias",
+            format!("{:+.2} kN", a.bias * 1e-3),
+            "mean of KAM − measured",
+        ),
+        (
+            "95 % limits of agreement",
+            format!("{:+.2} … {:+.2} kN", a.limits.0 * 1e-3, a.limits.1 * 1e-3),
+            "bias ± 1.96 sd",
+        ),
+    ];
+    for (k, v, m) in rows {
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{}</td></tr>",
+            esc(k),
+            esc(&v),
+            esc(m)
+        );
+    }
+    h.push_str("</table>\n");
+    for (stem, f) in figs {
+        let _ = writeln!(h, "<figure id=\"{stem}\">{}</figure>", f.to_svg());
+    }
+    h.push_str("</body></html>\n");
+    h
 }

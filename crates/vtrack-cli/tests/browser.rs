@@ -270,4 +270,15 @@ fn report_and_comparison_pages_render_in_chromium() {
         &d,
     ));
     probe(&exe, &d.join("sw"), "report.html", 1);
+    // The wayside comparison page: three plots.
+    std::fs::write(
+        d.join("rec.csv"),
+        "speed_kmh,peak_kn,static_kn,flat_length_mm\n80,420,110,80\n90,260,100,60\n40,150,90,30\n110,230,95,50\n",
+    )
+    .unwrap();
+    common::ok(&common::vtrack(
+        &["wayside", "compare", "rec.csv", "--out", "wc"],
+        &d,
+    ));
+    probe(&exe, &d.join("wc"), "report.html", 3);
 }
