@@ -240,11 +240,12 @@ pub fn expand(d: &Definition) -> Result<Vec<CaseSpec>, String> {
         .collect())
 }
 
-/// SplitMix64: a small, fixed generator, so a seed gives the same plan everywhere.
-struct SplitMix(u64);
+/// SplitMix64 (Steele, Lea & Flood 2014): a small, fixed generator, so a seed gives the same
+/// plan (or synthetic data set) everywhere.
+pub struct SplitMix(pub u64);
 
 impl SplitMix {
-    fn next(&mut self) -> u64 {
+    pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -252,8 +253,9 @@ impl SplitMix {
         z ^ (z >> 31)
     }
 
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
 }
 
@@ -265,7 +267,7 @@ pub fn latin_hypercube(n: usize, d: usize, seed: u64) -> Vec<Vec<f64>> {
     for _ in 0..d {
         let mut perm: Vec<usize> = (0..n).collect();
         for i in (1..n).rev() {
-            let j = (rng.next() % (i as u64 + 1)) as usize;
+            let j = (rng.next_u64() % (i as u64 + 1)) as usize;
             perm.swap(i, j);
         }
         cols.push(

@@ -16,7 +16,7 @@ use vtrack_core::config::Config;
 use vtrack_core::results::Record as Keep;
 use vtrack_core::{simulate, RunOptions};
 use vtrack_sweep::definition::{Definition, ImpactPosition};
-use vtrack_sweep::plan::{AxisValue, CaseSpec};
+use vtrack_sweep::plan::{AxisValue, CaseSpec, SplitMix};
 
 /// What to draw.
 #[derive(Clone, Debug, PartialEq)]
@@ -49,16 +49,12 @@ impl Default for SynthSpec {
     }
 }
 
-/// SplitMix64 (Steele, Lea & Flood 2014): a tiny, reproducible stream.
-struct Rng(u64);
+/// Uniform draws and standard normals on the sweep's SplitMix64 stream.
+struct Rng(SplitMix);
 
 impl Rng {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        self.0.unit()
     }
     fn range(&mut self, r: (f64, f64)) -> f64 {
         r.0 + (r.1 - r.0) * self.next()
@@ -81,7 +77,7 @@ pub fn generate(
     stop: &AtomicBool,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<String, String> {
-    let mut rng = Rng(spec.seed);
+    let mut rng = Rng(SplitMix(spec.seed));
     let draws: Vec<[f64; 6]> = (0..spec.passages)
         .map(|_| {
             [
