@@ -432,7 +432,10 @@ fn run(
         ..RunOptions::default()
     };
     let mut progress = progress::Progress::new(step_count(&cfg), cfg.simulation.duration, quiet);
-    let results = match simulate(&cfg, &options, &mut progress) {
+    // Measuring zones of [wayside]: a detector observer beside the progress bar.
+    let mut detector =
+        vtrack_wayside::detector::Detector::new(vtrack_wayside::detector::zones_of(cfg.config()));
+    let results = match simulate(&cfg, &options, &mut (&mut progress, &mut detector)) {
         Ok(r) => r,
         Err(e) => {
             let code = match e {
@@ -449,12 +452,26 @@ fn run(
     let toml_text = commented_toml(&cfg, loaded.preset.as_deref().unwrap_or("from file"));
     let written = run_dir::begin(&out)
         .and_then(|_| output::draw(&out, &results, &toml_text))
+        .and_then(|_| {
+            if detector.zones.is_empty() {
+                return Ok(());
+            }
+            run_dir::write_atomic(
+                &out,
+                "wayside.csv",
+                vtrack_wayside::detector::readings_csv(&detector).as_bytes(),
+            )
+            .and_then(|_| run_dir::record(&out, &["wayside.csv".to_string()]))
+        })
         .and_then(|_| run_dir::write_results(&out, &results, &toml_text, format));
     if let Err(e) = written {
         return fail_io(&e);
     }
     if !quiet {
         print_table(&results, &out);
+        if !detector.zones.is_empty() {
+            print_detector(&detector, &results);
+        }
     }
     if completed {
         ExitCode::SUCCESS
@@ -465,6 +482,42 @@ fn run(
             out.display()
         );
         ExitCode::from(EXIT_INTERRUPTED)
+    }
+}
+
+/// What each measuring zone of [wayside] read, and whether the largest impact struck inside one.
+fn print_detector(d: &vtrack_wayside::detector::Detector, r: &RunResults) {
+    use vtrack_wayside::detector::Zone;
+    outln!("wayside detector ({} zones, wayside.csv):", d.zones.len());
+    for (k, (z, rd)) in d.zones.iter().zip(&d.readings).enumerate() {
+        let what = match *z {
+            Zone::Shear { x0, x1 } => format!("shear {x0:.3}–{x1:.3} m"),
+            Zone::Sleeper { index } => format!("seat of sleeper {index}"),
+        };
+        outln!(
+            "  zone {k}: {what:<28} peak {:>8.1} kN at {:.4} s (wheel at {:.3} m)",
+            rd.peak * 1e-3,
+            rd.time,
+            rd.wheel_x
+        );
+    }
+    if let Some(big) = r.summary.largest_impact() {
+        let hit = d.zones.iter().position(|z| match *z {
+            Zone::Shear { x0, x1 } => big.x_m >= x0 && big.x_m <= x1,
+            Zone::Sleeper { .. } => false,
+        });
+        match hit {
+            Some(k) => outln!(
+                "  the largest impact ({:.1} kN at x = {:.3} m) struck inside zone {k}",
+                big.peak_contact_force_n * 1e-3,
+                big.x_m
+            ),
+            None => outln!(
+                "  the largest impact ({:.1} kN at x = {:.3} m) struck outside every shear zone: a detector with these zones does not see it",
+                big.peak_contact_force_n * 1e-3,
+                big.x_m
+            ),
+        }
     }
 }
 

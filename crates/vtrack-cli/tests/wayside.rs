@@ -169,3 +169,53 @@ fn synth_then_size_reports_the_coverage() {
     let o = vtrack(&["wayside", "synth", "--passages", "0"], &d);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn a_run_with_measuring_zones_reports_what_each_recorded() {
+    let d = scratch("wayside-zones");
+    let zones = "wayside.zones=[{type=\"shear\",start=10.0,length=4.0},{type=\"seat\",sleeper=40}]";
+    let text = ok(&vtrack(
+        &[
+            "run",
+            "--out",
+            "r",
+            "--set",
+            "simulation.duration=0.06",
+            "--set",
+            "simulation.time_step=1e-5",
+            "--set",
+            "contact.points=201",
+            "--set",
+            zones,
+        ],
+        &d,
+    ));
+    assert!(
+        text.contains("wayside detector (2 zones, wayside.csv)"),
+        "{text}"
+    );
+    assert!(text.contains("the largest impact"), "{text}");
+    let csv = std::fs::read_to_string(d.join("r/wayside.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3);
+    assert!(std::fs::read_to_string(d.join("r/.vtrack-files"))
+        .unwrap()
+        .contains("wayside.csv"));
+    // The last sleeper is 40 of the 41 (40 bays); 41 and a zone off the rail are refused.
+    let o = vtrack(
+        &[
+            "run",
+            "--out",
+            "bad",
+            "--set",
+            "wayside.zones=[{type=\"shear\",start=20.0,length=4.0},{type=\"seat\",sleeper=41}]",
+        ],
+        &d,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("wayside.zones[0].length") && e.contains("wayside.zones[1].sleeper = 41"),
+        "{e}"
+    );
+    assert!(!d.join("bad").exists());
+}

@@ -19,6 +19,39 @@ pub enum Zone {
     Sleeper { index: usize },
 }
 
+/// The zones of a configuration's `[wayside]` section.
+pub fn zones_of(cfg: &vtrack_core::config::Config) -> Vec<Zone> {
+    use vtrack_core::config::MeasuringZone;
+    cfg.wayside
+        .zones
+        .iter()
+        .map(|z| match *z {
+            MeasuringZone::Shear { start, length } => Zone::Shear {
+                x0: start,
+                x1: start + length,
+            },
+            MeasuringZone::Seat { sleeper } => Zone::Sleeper { index: sleeper },
+        })
+        .collect()
+}
+
+/// What each zone recorded, as CSV (zone, kind, start_m, end_m or sleeper, peak_n, time_s,
+/// wheel_x_m).
+pub fn readings_csv(d: &Detector) -> String {
+    let mut s = String::from("zone,kind,start_m,end_m,sleeper,peak_n,time_s,wheel_x_m\n");
+    for (k, (z, r)) in d.zones.iter().zip(&d.readings).enumerate() {
+        let (kind, a, b, sl) = match *z {
+            Zone::Shear { x0, x1 } => ("shear", format!("{x0}"), format!("{x1}"), String::new()),
+            Zone::Sleeper { index } => ("seat", String::new(), String::new(), index.to_string()),
+        };
+        s.push_str(&format!(
+            "{k},{kind},{a},{b},{sl},{:.6e},{:.6},{:.6}\n",
+            r.peak, r.time, r.wheel_x
+        ));
+    }
+    s
+}
+
 /// The crib zones of `bays` consecutive bays from the sleeper at `first_sleeper_x`, each
 /// from `margin` of the spacing after one sleeper to `margin` before the next.
 pub fn cribs(first_sleeper_x: f64, spacing: f64, bays: usize, margin: f64) -> Vec<Zone> {

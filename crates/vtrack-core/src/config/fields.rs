@@ -246,6 +246,7 @@ pub const FIELDS: &[Field] = &[
     Field::new("contact.creep_coefficient", "-", Range::Real(Bound::Open(0.0), Bound::Closed(1e6)), "linear creep coefficient per unit normal force (Kalker law: friction = k creepage F <= mu F); est. G a b C11 / P0 = 170 for the reference contact"),
     Field::new("rail_geometry.points", "m", Range::Points, "rail-top unevenness points (cubic Hermite between them)"),
     Field::new("rail_geometry.csv", "-", Range::Text, "CSV file with columns x_m, dz_m (read by the CLI into points)"),
+    Field::new("wayside.zones", "m", Range::List, "measuring zones of a wayside detector: {type = \"shear\", start [m], length [m]} (strain-gauge pair: the load between the sections) | {type = \"seat\", sleeper} (instrumented rail seat); vtrack run writes wayside.csv"),
     Field::new("rail_geometry.dips", "m", Range::List, "cosine dips {start [m], length [m], depth [m, positive down]}"),
     Field::new("rail_geometry.defects", "m", Range::List, "local defects: {type = \"dipped-joint\" | \"squat\", position, length, depth} | {type = \"weld\", position, length, height} | {type = \"step-joint\", position, height, ramp_length}"),
     Field::new("rail_geometry.random.spectrum", "-", Range::Choice(&["fra-1", "fra-2", "fra-3", "fra-4", "fra-5", "fra-6", "german-low", "german-high", "iso3095-limit"]), "random irregularity: target spectrum (FRA track classes 1-6, German low/high disturbance, ISO 3095 limit)"),
@@ -285,6 +286,7 @@ pub const SECTIONS: &[(&str, &str)] = &[
     ("contact", "wheel-rail contact (MODEL.md §6)"),
     ("rail_geometry", "rail-top unevenness and defects (MODEL.md §5)"),
     ("rail_geometry.random", "random irregularity from a track-quality spectrum"),
+    ("wayside", "measuring zones of a wayside detector (issue 12; results in wayside.csv)"),
 ];
 
 #[cfg(test)]

@@ -27,6 +27,26 @@ pub struct Config {
     pub track: Track,
     pub contact: Contact,
     pub rail_geometry: RailGeometry,
+    pub wayside: Wayside,
+}
+
+/// Measuring zones of a wayside detector on this track (what each zone records is reported by
+/// the front end's detector observer; the model does not change).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Wayside {
+    pub zones: Vec<MeasuringZone>,
+}
+
+/// One measuring zone.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, tag = "type", rename_all = "kebab-case")]
+pub enum MeasuringZone {
+    /// A strain-gauge pair at two rail sections `start` and `start + length` (m): the shear
+    /// difference, the load applied between them.
+    Shear { start: f64, length: f64 },
+    /// An instrumented rail seat: the pad force of sleeper `sleeper` (0-based).
+    Seat { sleeper: usize },
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -563,6 +563,39 @@ impl Config {
             c.range(&format!("{p}.start"), d.start, Closed(-1e6), Closed(1e6));
         }
 
+        let rail_end = self.track_length();
+        for (i, z) in self.wayside.zones.iter().enumerate() {
+            let p = format!("wayside.zones[{i}]");
+            match *z {
+                MeasuringZone::Shear { start, length } => {
+                    c.range(&format!("{p}.start"), start, Closed(0.0), Closed(rail_end));
+                    c.range(&format!("{p}.length"), length, Open(0.0), Closed(rail_end));
+                    if start.is_finite() && length.is_finite() && start + length > rail_end {
+                        c.push(
+                            &format!("{p}.length"),
+                            fmt_num(length),
+                            format!(
+                                "at most {} m (the zone must end on the {} m rail)",
+                                fmt_num(rail_end - start),
+                                fmt_num(rail_end)
+                            ),
+                            None,
+                        );
+                    }
+                }
+                MeasuringZone::Seat { sleeper } => {
+                    if sleeper > t.bays {
+                        c.push(
+                            &format!("{p}.sleeper"),
+                            sleeper.to_string(),
+                            format!("0..={} (the track has {} sleepers)", t.bays, t.bays + 1),
+                            None,
+                        );
+                    }
+                }
+            }
+        }
+
         // The contact window must stay on the rail (MODEL.md §2; closer than 3 bays is only
         // a warning, see `warnings`).
         if c.errors.is_empty() {
