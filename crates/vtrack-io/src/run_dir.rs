@@ -16,7 +16,11 @@ pub const SPECTRUM_TABLE_MAX_HZ: f64 = 10_000.0;
 
 /// Writes `contents` to `dir/name` atomically.
 pub fn write_atomic(dir: &Path, name: &str, contents: &[u8]) -> Result<(), Error> {
-    let tmp = dir.join(format!(".{name}.tmp"));
+    // A temporary name of its own per call: writers of the same file in parallel (sweep
+    // workers, Dask tasks committing sweep.toml) must not rename each other's temporary away.
+    static SERIAL: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let serial = SERIAL.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = dir.join(format!(".{name}.{}.{serial}.tmp", std::process::id()));
     let dest = dir.join(name);
     let result = std::fs::File::create(&tmp)
         .and_then(|mut f| f.write_all(contents).and_then(|_| f.sync_all()))
@@ -356,4 +360,39 @@ pub fn read_run(dir: &Path) -> Result<(RunResults, String), Error> {
         },
         config,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parallel_writers_of_one_file_all_succeed_and_leave_no_temporary() {
+        // The Dask sweep's workers each commit sweep.toml at start: with one shared temporary
+        // name one writer's rename took the other's file away (ENOENT, seen in CI).
+        let dir = std::env::temp_dir().join(format!("vtrack-atomic-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        std::thread::scope(|s| {
+            for t in 0..8 {
+                let dir = &dir;
+                s.spawn(move || {
+                    for k in 0..50 {
+                        let text = format!("writer {t} round {k}\n").repeat(200);
+                        write_atomic(dir, "shared.toml", text.as_bytes()).unwrap();
+                    }
+                });
+            }
+        });
+        let names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names, vec!["shared.toml"]);
+        // Whole, one writer's text: 200 equal lines.
+        let text = std::fs::read_to_string(dir.join("shared.toml")).unwrap();
+        let first = text.lines().next().unwrap().to_string();
+        assert!(text.lines().count() == 200 && text.lines().all(|l| l == first));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
