@@ -36,6 +36,15 @@ pub struct Regression {
     pub std_errors: Vec<f64>,
 }
 
+impl From<Fit> for Regression {
+    fn from(f: Fit) -> Self {
+        Self {
+            coefficients: f.params,
+            std_errors: f.std_errors,
+        }
+    }
+}
+
 impl Regression {
     fn eval(&self, x: &[f64]) -> f64 {
         self.coefficients.iter().zip(x).map(|(a, b)| a * b).sum()
@@ -501,11 +510,7 @@ pub fn fit_r3(samples: &[Sample]) -> Result<R3, String> {
         .iter()
         .map(|s| (s.f_max / s.input.depth_ratio()).ln())
         .collect();
-    let reg = |f: Fit| Regression {
-        coefficients: f.params,
-        std_errors: f.std_errors,
-    };
-    let fm = reg(fit::linear(&rows, &y));
+    let fm = Regression::from(fit::linear(&rows, &y));
     let shaped: Vec<(Vec<f64>, KamCurve, f64)> = samples
         .iter()
         .filter_map(|s| {
@@ -528,7 +533,7 @@ pub fn fit_r3(samples: &[Sample]) -> Result<R3, String> {
     let xs: Vec<Vec<f64>> = shaped.iter().map(|s| s.0.clone()).collect();
     let on = |g: &dyn Fn(&KamCurve, f64) -> f64| {
         let y: Vec<f64> = shaped.iter().map(|(_, c, l)| g(c, *l)).collect();
-        reg(fit::linear(&xs, &y))
+        Regression::from(fit::linear(&xs, &y))
     };
     Ok(R3 {
         ln_f_max: fm,
@@ -565,11 +570,7 @@ pub fn fit_depth(cal: &mut Calibration, worn: &[Sample], k: usize) -> Result<(),
     let fit_on = |idx: &[usize]| {
         let r: Vec<Vec<f64>> = idx.iter().map(|&i| rows[i].clone()).collect();
         let t: Vec<f64> = idx.iter().map(|&i| y[i]).collect();
-        let f = fit::linear(&r, &t);
-        Regression {
-            coefficients: f.params,
-            std_errors: f.std_errors,
-        }
+        Regression::from(fit::linear(&r, &t))
     };
     let all: Vec<usize> = (0..worn.len()).collect();
     let g = fit_on(&all);
@@ -579,7 +580,6 @@ pub fn fit_depth(cal: &mut Calibration, worn: &[Sample], k: usize) -> Result<(),
         .zip(&rows)
         .map(|((s, yi), x)| s.f_max / yi.exp() * g.eval(x).exp())
         .collect();
-    let (mean, rms, max) = errors(&pred, worn);
     let folds = fit::folds(worn.len(), k, 13);
     let mut cv = vec![0.0; worn.len()];
     for fold in 0..k {
@@ -589,24 +589,32 @@ pub fn fit_depth(cal: &mut Calibration, worn: &[Sample], k: usize) -> Result<(),
             cv[i] = worn[i].f_max / y[i].exp() * gf.eval(&rows[i]).exp();
         }
     }
-    let (cv_mean, _, cv_max) = errors(&cv, worn);
     let lo = worn
         .iter()
         .map(|s| s.input.depth_ratio())
         .fold(1.0f64, f64::min);
     cal.domain.depth_fraction = [(lo * 1e3).floor() / 1e3, 1.0];
     cal.depth = Some(g);
-    cal.depth_quality = Some(Quality {
-        cases: worn.len(),
-        mean_abs_rel: mean,
-        rms_rel: rms,
-        max_rel: max,
-        cv_folds: k,
-        cv_mean_abs_rel: cv_mean,
-        cv_max_rel: cv_max,
-        holdout: None,
-    });
+    cal.depth_quality = Some(Quality::of(&pred, &cv, worn, k));
     Ok(())
+}
+
+impl Quality {
+    /// From the fitted and the `k`-fold cross-validated predictions of the samples.
+    fn of(pred: &[f64], cv: &[f64], samples: &[Sample], k: usize) -> Self {
+        let (mean, rms, max) = errors(pred, samples);
+        let (cv_mean, _, cv_max) = errors(cv, samples);
+        Self {
+            cases: samples.len(),
+            mean_abs_rel: mean,
+            rms_rel: rms,
+            max_rel: max,
+            cv_folds: k,
+            cv_mean_abs_rel: cv_mean,
+            cv_max_rel: cv_max,
+            holdout: None,
+        }
+    }
 }
 
 /// The domain spanned by the samples (Ψ: ±0.01 rad, the seed's dependence).
@@ -639,7 +647,6 @@ pub fn quality(cal: &Calibration, samples: &[Sample], k: usize) -> Result<Qualit
     let inputs: Vec<ImpactInput> = samples.iter().map(|s| s.input).collect();
     let mut pred = vec![0.0; samples.len()];
     cal.f_max_batch(&inputs, &mut pred);
-    let (mean, rms, max) = errors(&pred, samples);
     let folds = fit::folds(samples.len(), k, 11);
     let mut cv = vec![0.0; samples.len()];
     for fold in 0..k {
@@ -655,17 +662,7 @@ pub fn quality(cal: &Calibration, samples: &[Sample], k: usize) -> Result<Qualit
             cv[i] = c.curve(&samples[i].input).f_max;
         }
     }
-    let (cv_mean, _, cv_max) = errors(&cv, samples);
-    Ok(Quality {
-        cases: samples.len(),
-        mean_abs_rel: mean,
-        rms_rel: rms,
-        max_rel: max,
-        cv_folds: k,
-        cv_mean_abs_rel: cv_mean,
-        cv_max_rel: cv_max,
-        holdout: None,
-    })
+    Ok(Quality::of(&pred, &cv, samples, k))
 }
 
 /// Fits one reading and wraps it as a calibration (quality left empty).

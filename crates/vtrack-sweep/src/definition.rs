@@ -271,7 +271,31 @@ key = "vehicle.speed_kmh"
 values = [40, 80, 120]
 "#;
 
-const KAM_CALIBRATION: &str = r#"
+/// The box both KAM calibration sweeps sample (V, L_F, R_W, P0), one literal for both.
+macro_rules! kam_box {
+    () => {
+        r#"[[axis]]
+key = "vehicle.speed_kmh"
+from = 15
+to = 125
+[[axis]]
+key = "flat.length_mm"
+from = 15
+to = 125
+[[axis]]
+key = "wheel.nominal_radius"
+from = 0.40
+to = 0.65
+[[axis]]
+key = "vehicle.static_wheel_load_kn"
+from = 40
+to = 160
+"#
+    };
+}
+
+const KAM_CALIBRATION: &str = concat!(
+    r#"
 title = "KAM calibration: chord flats, impact at mid-span, reference track (R65, 0.5435 m, reference supports)"
 preset = "zygiene2015"
 set = ["simulation.time_step=1e-5", "contact.points=401"]
@@ -282,25 +306,12 @@ samples = 240
 seed = 20151
 plots = ["impact_force_above_static_n", "kam_xi_c", "kam_l0_m", "psi_rad"]
 notes = ["Regenerate the shipped calibration: vtrack sweep --preset kam-calibration --out kam-cal, the same with kam-worn and kam-holdout, then vtrack kam fit kam-cal --worn kam-worn --holdout kam-hold --out crates/vtrack-impact/calibration/reference.toml."]
-[[axis]]
-key = "vehicle.speed_kmh"
-from = 15
-to = 125
-[[axis]]
-key = "flat.length_mm"
-from = 15
-to = 125
-[[axis]]
-key = "wheel.nominal_radius"
-from = 0.40
-to = 0.65
-[[axis]]
-key = "vehicle.static_wheel_load_kn"
-from = 40
-to = 160
-"#;
+"#,
+    kam_box!()
+);
 
-const KAM_WORN: &str = r#"
+const KAM_WORN: &str = concat!(
+    r#"
 title = "KAM depth correction: worn flats, 30-100 % of the chord depth (shallow flats), mid-span, reference track"
 preset = "zygiene2015"
 set = ["simulation.time_step=1e-5", "contact.points=401"]
@@ -310,27 +321,14 @@ sampling = "latin-hypercube"
 samples = 400
 seed = 20151
 plots = ["impact_force_above_static_n", "flat_depth_m"]
-[[axis]]
-key = "vehicle.speed_kmh"
-from = 15
-to = 125
-[[axis]]
-key = "flat.length_mm"
-from = 15
-to = 125
-[[axis]]
-key = "wheel.nominal_radius"
-from = 0.40
-to = 0.65
-[[axis]]
-key = "vehicle.static_wheel_load_kn"
-from = 40
-to = 160
-[[axis]]
+"#,
+    kam_box!(),
+    r#"[[axis]]
 key = "flat.depth_fraction"
 from = 0.3
 to = 1.0
-"#;
+"#
+);
 
 const KAM_HOLDOUT: &str = r#"
 title = "KAM check: cases the calibration did not see (chord flats, mid-span, reference track)"
