@@ -6,10 +6,11 @@ use crate::kam::Failure;
 use crate::plot::Figure;
 use std::fmt::Write as _;
 use std::fs::File;
-use std::io::{BufReader, BufWriter, IsTerminal, Read, Write};
+use std::io::{BufReader, IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vtrack_impact::{Calibration, ImpactInput};
+use vtrack_io::run_dir::AtomicWriter;
 use vtrack_wayside::records::{read_csv, Mapping, ReadReport, Record};
 use vtrack_wayside::rules::{self, Rule};
 use vtrack_wayside::sizing::{Relation, Sizer, Status, Uncertainty, Verdict, LIMITS};
@@ -153,43 +154,6 @@ fn open(c: &Common) -> Result<Opened, Failure> {
     })
 }
 
-/// A file written under a temporary name and renamed when complete (removed on failure).
-struct AtomicFile {
-    tmp: PathBuf,
-    dest: PathBuf,
-    w: BufWriter<File>,
-}
-
-impl AtomicFile {
-    fn create(dir: &Path, name: &str) -> Result<Self, Failure> {
-        let tmp = dir.join(format!(".{name}.tmp"));
-        let f = File::create(&tmp)
-            .map_err(|e| usage(format!("cannot write {}: {e}", tmp.display())))?;
-        Ok(Self {
-            tmp,
-            dest: dir.join(name),
-            w: BufWriter::new(f),
-        })
-    }
-
-    fn commit(self) -> Result<(), Failure> {
-        let Self { tmp, dest, w } = self;
-        let r = w
-            .into_inner()
-            .map_err(|e| e.into_error())
-            .and_then(|f| f.sync_all())
-            .and_then(|_| std::fs::rename(&tmp, &dest));
-        r.map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            usage(format!("cannot write {}: {e}", dest.display()))
-        })
-    }
-
-    fn abandon(self) {
-        let _ = std::fs::remove_file(&self.tmp);
-    }
-}
-
 fn read_all(c: &Common, o: &Opened, mut each: impl FnMut(&Record)) -> Result<ReadReport, Failure> {
     let f = File::open(&c.records)
         .map_err(|e| usage(format!("cannot read {}: {e}", c.records.display())))?;
@@ -281,11 +245,13 @@ fn size(s: &Size) -> Result<String, Failure> {
         default_radius: c.radius_m,
         default_static: c.load_kn * 1e3,
     };
-    let mut sized = AtomicFile::create(&c.out, "sized.csv")?;
-    let mut alarms = AtomicFile::create(&c.out, "alarms.csv")?;
-    let _ = writeln!(sized.w, "line,station,time,train,vehicle,axle,side,speed_kmh,peak_kn,static_kn,dynamic_kn,status,flat_length_lo_mm,flat_length_mm,flat_length_hi_mm,flat_depth_mm,cfr_215_103f,rule_1520_depth,alarms");
+    let open_out =
+        |name: &str| AtomicWriter::create(&c.out, name).map_err(|e| usage(e.to_string()));
+    let mut sized = open_out("sized.csv")?;
+    let mut alarms = open_out("alarms.csv")?;
+    let _ = writeln!(sized, "line,station,time,train,vehicle,axle,side,speed_kmh,peak_kn,static_kn,dynamic_kn,status,flat_length_lo_mm,flat_length_mm,flat_length_hi_mm,flat_depth_mm,cfr_215_103f,rule_1520_depth,alarms");
     let _ = writeln!(
-        alarms.w,
+        alarms,
         "line,station,train,vehicle,axle,side,speed_kmh,peak_kn,rule,condition,action,source"
     );
     let mut counts = std::collections::BTreeMap::<&'static str, u64>::new();
@@ -312,7 +278,7 @@ fn size(s: &Size) -> Result<String, Failure> {
                 }
                 names.push_str(&rule.name);
                 let _ = writeln!(
-                    alarms.w,
+                    alarms,
                     "{},{},{},{},{},{},{:.3},{:.3},{},{},{},{}",
                     rec.line,
                     rec.station,
@@ -355,7 +321,7 @@ fn size(s: &Size) -> Result<String, Failure> {
         }
         let lim = |k: usize| if sized_ok { verdict(z.limits[k]) } else { "" };
         if let Err(e) = writeln!(
-            sized.w,
+            sized,
             "{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.3},{},{lo},{best},{hi},{depth},{},{},{names}",
             rec.line, rec.station, rec.time, rec.train, rec.vehicle, rec.axle, rec.side,
             rec.speed * 3.6, rec.peak * 1e-3, z.static_load * 1e-3, z.dynamic * 1e-3, z.status.name(), lim(0), lim(1)
@@ -363,21 +329,14 @@ fn size(s: &Size) -> Result<String, Failure> {
             io_err.get_or_insert(e);
         }
     });
+    // On an error the writers are dropped uncommitted: their temporaries go with them.
     let r = match (r, io_err) {
         (Ok(r), None) => r,
-        (Err(e), _) => {
-            sized.abandon();
-            alarms.abandon();
-            return Err(e);
-        }
-        (Ok(_), Some(e)) => {
-            sized.abandon();
-            alarms.abandon();
-            return Err(usage(format!("cannot write {}: {e}", c.out.display())));
-        }
+        (Err(e), _) => return Err(e),
+        (Ok(_), Some(e)) => return Err(usage(format!("cannot write {}: {e}", c.out.display()))),
     };
-    sized.commit()?;
-    alarms.commit()?;
+    sized.commit().map_err(|e| usage(e.to_string()))?;
+    alarms.commit().map_err(|e| usage(e.to_string()))?;
     write_bad(&c.out, &r)?;
     let mut text = format!("vtrack wayside size: {}\n", c.records.display());
     report_bad(&mut text, &r);

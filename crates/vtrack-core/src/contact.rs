@@ -41,6 +41,11 @@ pub enum PatchLaw {
 }
 
 impl PatchLaw {
+    /// Laws that pull as well as push: the wheel never leaves the rail.
+    pub fn bilateral(self) -> bool {
+        self == PatchLaw::HertzLinearised
+    }
+
     /// Laws with one spring at one point of the window.
     fn single_spring(self) -> bool {
         matches!(
@@ -232,7 +237,7 @@ impl ContactPatch {
         let rmax = tread.max_radius();
         let base = self.r0 - c;
         let np = self.s.len();
-        let bilateral = self.law.model == PatchLaw::HertzLinearised;
+        let bilateral = self.law.model.bilateral();
         if base >= rmax && !bilateral {
             self.lo = np / 2;
             self.hi = np / 2;
@@ -384,7 +389,7 @@ impl ContactPatch {
         offset: usize,
     ) -> f64 {
         let zi = st.q.len() - 1;
-        let bilateral = self.law.model == PatchLaw::HertzLinearised;
+        let bilateral = self.law.model.bilateral();
         let damping = self.law.damping_factor > 0.0 && st.dynamic && !bilateral;
         let count_points = self.law.model == PatchLaw::SeedLiteral;
         let mut in_contact = 0usize;

@@ -555,7 +555,7 @@ impl ResultsCollector {
             acc_a: 0.0,
             acc_n: 0,
             in_loss: false,
-            bilateral: model.contact.law.model == crate::contact::PatchLaw::HertzLinearised,
+            bilateral: model.contact.law.model.bilateral(),
             loss_start: 0.0,
             // A few losses per flat passage at most; reserved so the time loop does not allocate.
             losses: Vec::with_capacity(4 * n_windows + 16),

@@ -14,13 +14,18 @@ use vtrack_core::spectrum::Spectrum;
 /// spectrum; beyond 10 kHz the Hermite rail and the contact discretisation are not resolved).
 pub const SPECTRUM_TABLE_MAX_HZ: f64 = 10_000.0;
 
-/// Writes `contents` to `dir/name` atomically.
-pub fn write_atomic(dir: &Path, name: &str, contents: &[u8]) -> Result<(), Error> {
-    // A temporary name of its own per call: writers of the same file in parallel (sweep
-    // workers, Dask tasks committing sweep.toml) must not rename each other's temporary away.
+/// A temporary name of its own for `dir/name` per call: writers of the same file in parallel
+/// (sweep workers, Dask tasks committing sweep.toml) must not rename each other's temporary
+/// away.
+fn temporary(dir: &Path, name: &str) -> std::path::PathBuf {
     static SERIAL: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let serial = SERIAL.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = dir.join(format!(".{name}.{}.{serial}.tmp", std::process::id()));
+    dir.join(format!(".{name}.{}.{serial}.tmp", std::process::id()))
+}
+
+/// Writes `contents` to `dir/name` atomically.
+pub fn write_atomic(dir: &Path, name: &str, contents: &[u8]) -> Result<(), Error> {
+    let tmp = temporary(dir, name);
     let dest = dir.join(name);
     let result = std::fs::File::create(&tmp)
         .and_then(|mut f| f.write_all(contents).and_then(|_| f.sync_all()))
@@ -31,6 +36,58 @@ pub fn write_atomic(dir: &Path, name: &str, contents: &[u8]) -> Result<(), Error
         return Err(Error::write(dest, e));
     }
     Ok(())
+}
+
+/// A file written row by row under a temporary name and renamed when complete (removed if
+/// abandoned or dropped uncommitted): long outputs streamed without holding them in memory.
+pub struct AtomicWriter {
+    tmp: std::path::PathBuf,
+    dest: std::path::PathBuf,
+    w: Option<std::io::BufWriter<std::fs::File>>,
+}
+
+impl AtomicWriter {
+    pub fn create(dir: &Path, name: &str) -> Result<Self, Error> {
+        let tmp = temporary(dir, name);
+        let dest = dir.join(name);
+        let f = std::fs::File::create(&tmp).map_err(|e| Error::write(&dest, e))?;
+        Ok(Self {
+            tmp,
+            dest,
+            w: Some(std::io::BufWriter::new(f)),
+        })
+    }
+
+    /// Flushes, syncs and renames into place.
+    pub fn commit(mut self) -> Result<(), Error> {
+        let w = self.w.take().expect("committed once");
+        let r = w
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|f| f.sync_all())
+            .and_then(|_| std::fs::rename(&self.tmp, &self.dest));
+        r.map_err(|e| {
+            let _ = std::fs::remove_file(&self.tmp);
+            Error::write(&self.dest, e)
+        })
+    }
+}
+
+impl std::io::Write for AtomicWriter {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.w.as_mut().expect("not committed").write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.w.as_mut().expect("not committed").flush()
+    }
+}
+
+impl Drop for AtomicWriter {
+    fn drop(&mut self) {
+        if self.w.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 /// File format of the tables that grow with the run length (time series, pad forces).
