@@ -211,156 +211,189 @@ fn mul2_fixed<const W: usize>(a: &SymBand, x: &[f64], b: &SymBand, z: &[f64], y:
     }
 }
 
-/// Two symmetric bands A, B of half-bandwidth b fused for the product y = A x + B z:
-/// row i stores (A_ij, B_ij) interleaved for j = i−b ..= i+b, padded with zeros to a multiple
-/// of 8, and x, z are passed interleaved and zero-padded by b entries at both ends
-/// ([`PairBand::slot`]). Every row is then one contiguous dot product of the same length,
-/// with no boundary cases: the layout the Newmark right-hand side M p + C q wants every step.
+/// Two symmetric bands A, B of the same shape fused for the product y = f + A x + B z, the
+/// Newmark right-hand side f + M p + C q of every step.
+///
+/// Only the entries where A or B is non-zero are kept (about 5 of the 15 band positions per
+/// row on the reference track), as (A_ij, B_ij) pairs next to each other, and x, z are passed
+/// interleaved ([`PairBand::slot`]): each stored entry is then one two-wide multiply–add of a
+/// pair with a pair. The product reads about a third of the bytes of the full band, and its
+/// cost follows the non-zeros, not the bandwidth (the ballast-shear band of half-width 32
+/// costs what its couplings cost).
 #[derive(Clone, Debug)]
 pub struct PairBand {
     n: usize,
     b: usize,
-    w: usize,
-    data: Vec<f64>,
+    /// Entries per row: the longest row's count rounded up to even; shorter rows are padded
+    /// with zero pairs (at slot 0), so every row is the same fixed sequence of two-entry
+    /// multiply–adds, with no branch on the row length.
+    width: usize,
+    /// Slot of x_j in the interleaved input, per entry.
+    cols: Vec<u32>,
+    /// (A_ij, B_ij) per entry.
+    pairs: Vec<[f64; 2]>,
 }
 
 impl PairBand {
     pub fn new(a: &SymBand, b: &SymBand) -> Self {
-        let hb = a.b;
-        let w = (2 * (2 * hb + 1)).div_ceil(8) * 8;
+        let full = a.n * (2 * a.b + 1);
         let mut p = Self {
             n: a.n,
-            b: hb,
-            w,
-            data: vec![0.0; a.n * w],
+            b: a.b,
+            width: 0,
+            cols: Vec::with_capacity(full + a.n),
+            pairs: Vec::with_capacity(full + a.n),
         };
         p.refill(a, b);
         p
     }
 
-    /// Copies A and B (of this shape) into the existing storage.
+    /// Copies the non-zeros of A and B (of this shape) into the existing storage (which holds
+    /// the whole band, so the time loop's refills never allocate).
     pub fn refill(&mut self, a: &SymBand, b: &SymBand) {
         assert_eq!((a.n, a.b), (b.n, b.b));
         assert_eq!((a.n, a.b), (self.n, self.b));
-        let (hb, w) = (self.b, self.w);
-        self.data.fill(0.0);
+        let hb = self.b;
+        let nonzero = |i: usize, j: usize| a.get(i, j) != 0.0 || b.get(i, j) != 0.0;
+        let longest = (0..a.n)
+            .map(|i| {
+                (i.saturating_sub(hb)..(i + hb + 1).min(a.n))
+                    .filter(|&j| nonzero(i, j))
+                    .count()
+            })
+            .max()
+            .unwrap_or(0);
+        self.width = longest.next_multiple_of(2).max(2);
+        self.cols.clear();
+        self.pairs.clear();
         for i in 0..a.n {
-            for k in 0..=2 * hb {
-                let j = i as isize - hb as isize + k as isize;
-                if j >= 0 && (j as usize) < a.n {
-                    self.data[i * w + 2 * k] = a.get(i, j as usize);
-                    self.data[i * w + 2 * k + 1] = b.get(i, j as usize);
+            let first = self.cols.len();
+            for j in i.saturating_sub(hb)..(i + hb + 1).min(a.n) {
+                if nonzero(i, j) {
+                    self.cols.push(self.slot(j) as u32);
+                    self.pairs.push([a.get(i, j), b.get(i, j)]);
                 }
+            }
+            while self.cols.len() < first + self.width {
+                self.cols.push(0);
+                self.pairs.push([0.0, 0.0]);
             }
         }
     }
 
-    /// Length of the interleaved, padded input vector.
+    /// Length of the interleaved input vector.
     pub fn input_len(&self) -> usize {
-        2 * (self.n + 2 * self.b) + self.w
+        2 * self.n
     }
 
     /// Index of x_j in the interleaved input (z_j follows it).
     #[inline]
     pub fn slot(&self, j: usize) -> usize {
-        2 * (j + self.b)
+        2 * j
     }
 
-    /// y = A x + B z with `xz` laid out by [`PairBand::slot`].
-    pub fn mul_into(&self, xz: &[f64], y: &mut [f64]) {
-        assert!(xz.len() >= self.input_len() && y.len() >= self.n);
+    /// Stored entries (pairs), for the benchmark's accounting.
+    pub fn stored(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// y = f + A x + B z with `xz` laid out by [`PairBand::slot`].
+    pub fn mul_add_into(&self, xz: &[f64], f: &[f64], y: &mut [f64]) {
+        let n = self.n;
+        assert!(xz.len() >= self.input_len() && f.len() >= n && y.len() >= n);
+        assert!(self.cols.len() == n * self.width && self.pairs.len() == n * self.width);
         #[cfg(target_arch = "x86_64")]
-        if self.w == 32
-            && std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma")
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
         {
-            // SAFETY: the CPU supports the feature the function is compiled for.
-            unsafe { pair_mul_avx2::<32>(self, xz, y) };
-            return;
-        }
-        match self.w {
-            32 => pair_mul::<32>(self, xz, y),
-            _ => {
-                for i in 0..self.n {
-                    let row = &self.data[i * self.w..(i + 1) * self.w];
-                    y[i] = row
-                        .iter()
-                        .zip(&xz[2 * i..2 * i + self.w])
-                        .map(|(a, b)| a * b)
-                        .sum();
+            // SAFETY: the CPU supports the features the functions are compiled for; the
+            // lengths are asserted above and every stored slot is 2j, j < n (`refill`).
+            unsafe {
+                match self.width {
+                    2 => pair_mul_avx2::<2>(self, xz, f, y),
+                    4 => pair_mul_avx2::<4>(self, xz, f, y),
+                    6 => pair_mul_avx2::<6>(self, xz, f, y),
+                    8 => pair_mul_avx2::<8>(self, xz, f, y),
+                    10 => pair_mul_avx2::<10>(self, xz, f, y),
+                    12 => pair_mul_avx2::<12>(self, xz, f, y),
+                    _ => self.mul_add_rows(xz, f, y),
                 }
             }
+            return;
         }
+        self.mul_add_rows(xz, f, y)
+    }
+
+    /// The product row by row in plain code (any width, any processor; the reference the
+    /// fixed-width kernels are tested against).
+    fn mul_add_rows(&self, xz: &[f64], f: &[f64], y: &mut [f64]) {
+        let w = self.width;
+        for i in 0..self.n {
+            let (mut s0, mut s1) = (0.0, 0.0);
+            let row = i * w..(i + 1) * w;
+            for (&c, pair) in self.cols[row.clone()].iter().zip(&self.pairs[row]) {
+                let c = c as usize;
+                s0 += pair[0] * xz[c];
+                s1 += pair[1] * xz[c + 1];
+            }
+            y[i] = f[i] + (s0 + s1);
+        }
+    }
+
+    /// y = A x + B z.
+    pub fn mul_into(&self, xz: &[f64], y: &mut [f64]) {
+        let zero = vec![0.0; self.n];
+        self.mul_add_into(xz, &zero, y)
     }
 }
 
-/// AVX2/FMA row kernel (explicit: the auto-vectoriser prefers the row loop with strided
-/// gathers, which is slower than scalar code).
+/// Fixed-width rows of W entries (W even): two entries per 4-wide fused multiply–add, the
+/// (x_j, z_j) pairs of the two loaded into the halves of one register, W/2 independent sums.
 ///
 /// # Safety
-/// The CPU must support AVX2 and FMA, `p.w == W` with W a multiple of 16, `p.data` must hold
-/// `p.n * W` entries and `xz` at least `2 (p.n − 1) + W` (`PairBand::input_len`): the caller
-/// asserts the last, the band's constructor guarantees the others (debug-asserted here).
+/// The CPU must support AVX2 and FMA; `p.width == W`, `p.cols`/`p.pairs` hold `p.n * W`
+/// entries, every slot is 2j with j < n, `xz.len() >= 2n`, `f` and `y` hold n values.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn pair_mul_avx2<const W: usize>(p: &PairBand, xz: &[f64], y: &mut [f64]) {
+unsafe fn pair_mul_avx2<const W: usize>(p: &PairBand, xz: &[f64], f: &[f64], y: &mut [f64]) {
     use std::arch::x86_64::*;
-    debug_assert!(W.is_multiple_of(16) && p.w == W);
-    let n = p.n;
-    debug_assert!(p.data.len() >= n * W);
-    debug_assert!(n == 0 || xz.len() >= 2 * (n - 1) + W);
-    let data = p.data.as_ptr();
-    let v = xz.as_ptr();
-    for (i, yi) in y.iter_mut().enumerate().take(n) {
-        // SAFETY: row i spans data[i*W .. (i+1)*W] and reads xz[2i .. 2i+W], inside the
-        // lengths stated (and debug-asserted) above; the loads are unaligned loads of
-        // initialised f64s, and the CPU features are the caller's guarantee.
+    debug_assert!(p.width == W && p.cols.len() == p.n * W && xz.len() >= 2 * p.n);
+    let base = xz.as_ptr();
+    let cols = p.cols.as_ptr();
+    let pairs = p.pairs.as_ptr() as *const f64;
+    for i in 0..p.n {
+        // SAFETY: the caller's guarantees above bound every access.
         unsafe {
-            let r = data.add(i * W);
-            let x = v.add(2 * i);
-            let mut a0 = _mm256_setzero_pd();
-            let mut a1 = _mm256_setzero_pd();
-            let mut a2 = _mm256_setzero_pd();
-            let mut a3 = _mm256_setzero_pd();
-            let mut k = 0;
-            while k < W {
-                a0 = _mm256_fmadd_pd(_mm256_loadu_pd(r.add(k)), _mm256_loadu_pd(x.add(k)), a0);
-                a1 = _mm256_fmadd_pd(
-                    _mm256_loadu_pd(r.add(k + 4)),
-                    _mm256_loadu_pd(x.add(k + 4)),
-                    a1,
+            let c = cols.add(i * W);
+            let a = pairs.add(2 * i * W);
+            let mut acc = [_mm256_setzero_pd(); 6];
+            for k in 0..W / 2 {
+                let lo = _mm_loadu_pd(base.add(*c.add(2 * k) as usize));
+                let v = _mm256_insertf128_pd(
+                    _mm256_castpd128_pd256(lo),
+                    _mm_loadu_pd(base.add(*c.add(2 * k + 1) as usize)),
+                    1,
                 );
-                a2 = _mm256_fmadd_pd(
-                    _mm256_loadu_pd(r.add(k + 8)),
-                    _mm256_loadu_pd(x.add(k + 8)),
-                    a2,
-                );
-                a3 = _mm256_fmadd_pd(
-                    _mm256_loadu_pd(r.add(k + 12)),
-                    _mm256_loadu_pd(x.add(k + 12)),
-                    a3,
-                );
-                k += 16;
+                acc[k % 6] = _mm256_fmadd_pd(_mm256_loadu_pd(a.add(4 * k)), v, acc[k % 6]);
             }
-            let s = _mm256_add_pd(_mm256_add_pd(a0, a1), _mm256_add_pd(a2, a3));
-            let t = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
-            *yi = _mm_cvtsd_f64(_mm_add_sd(t, _mm_unpackhi_pd(t, t)));
+            let mut s = acc[0];
+            for r in acc.iter().take((W / 2).min(6)).skip(1) {
+                s = _mm256_add_pd(s, *r);
+            }
+            let h = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
+            let h = _mm_add_sd(h, _mm_unpackhi_pd(h, h));
+            *y.get_unchecked_mut(i) = f.get_unchecked(i) + _mm_cvtsd_f64(h);
         }
     }
 }
 
+/// `a * b + c`, fused (one rounding) when `FMA` (then only called from functions compiled
+/// with the feature, where it is one instruction), else two roundings.
 #[inline(always)]
-fn pair_mul<const W: usize>(p: &PairBand, xz: &[f64], y: &mut [f64]) {
-    for (i, row) in p.data.chunks_exact(W).enumerate() {
-        let row: &[f64; W] = row.try_into().unwrap();
-        let v: &[f64; W] = xz[2 * i..2 * i + W].try_into().unwrap();
-        let mut acc = [0.0f64; 8];
-        for c in 0..W / 8 {
-            for l in 0..8 {
-                acc[l] += row[8 * c + l] * v[8 * c + l];
-            }
-        }
-        y[i] = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
     }
 }
 
@@ -457,18 +490,50 @@ impl BandLdlt {
     /// Solves A x = r in place.
     pub fn solve_in_place(&self, x: &mut [f64]) {
         assert!(x.len() >= self.n);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports the feature the function is compiled for.
+            unsafe { self.solve_fma(x) };
+            return;
+        }
+        self.solve_with::<false>(x)
+    }
+
+    /// [`BandLdlt::solve_in_place`] with fused multiply–adds.
+    ///
+    /// # Safety
+    /// The CPU must support FMA (checked by the caller).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "fma")]
+    unsafe fn solve_fma(&self, x: &mut [f64]) {
+        self.solve_with::<true>(x)
+    }
+
+    #[inline(always)]
+    fn solve_with<const FMA: bool>(&self, x: &mut [f64]) {
         match self.b {
             0 => {
-                for i in 0..self.n {
-                    x[i] *= self.d_inv[i];
+                for (xi, d) in x[..self.n].iter_mut().zip(&self.d_inv) {
+                    *xi *= d;
                 }
             }
-            7 => self.solve_fixed::<7>(x),
-            _ => self.solve_generic(x),
+            1 => self.solve_window::<1, FMA>(x),
+            2 => self.solve_window::<2, FMA>(x),
+            3 => self.solve_window::<3, FMA>(x),
+            4 => self.solve_window::<4, FMA>(x),
+            5 => self.solve_window::<5, FMA>(x),
+            6 => self.solve_window::<6, FMA>(x),
+            7 => self.solve_window::<7, FMA>(x),
+            8 => self.solve_window::<8, FMA>(x),
+            9 => self.solve_window::<9, FMA>(x),
+            10 => self.solve_window::<10, FMA>(x),
+            _ => self.solve_wide::<FMA>(x),
         }
     }
 
-    fn solve_generic(&self, x: &mut [f64]) {
+    /// The plain substitutions, one running sum per row: the reference the fast kernels are
+    /// tested against, and the benchmark's fixed yardstick ("a standard LDLᵀ solve").
+    pub fn solve_textbook(&self, x: &mut [f64]) {
         let (n, b) = (self.n, self.b);
         for i in 0..n {
             let mut s = x[i];
@@ -489,72 +554,119 @@ impl BandLdlt {
         }
     }
 
-    /// Substitutions for half-bandwidth B. The recurrences are latency-bound: each x_i waits
-    /// for x_{i−1}. The newest two values are kept in registers and their terms added last,
-    /// so only two fused multiply–adds lie on the chain per row; the older terms are summed
-    /// in two independent partial sums meanwhile. The diagonal scaling is fused into the
-    /// backward pass.
-    fn solve_fixed<const B: usize>(&self, x: &mut [f64]) {
+    /// Substitutions for a half-bandwidth B small enough to keep the last B unknowns in
+    /// registers. The recurrences are latency-bound (each x_i waits for x_{i−1}); each row is
+    /// one chain of multiply–adds taken oldest unknown first, so the term of x_{i−1} is the
+    /// only one left when x_{i−1} arrives: one multiply–add of latency per row, and the
+    /// earlier terms of row i overlap the ends of rows i−1, i−2, … (with FMA, 4 cycles per row
+    /// on the reference machine). The zero-padded storage before column 0 (and past the last
+    /// row) makes every row the same, with the window starting at zero. The diagonal scaling
+    /// is fused into the backward pass.
+    #[inline(always)]
+    fn solve_window<const B: usize, const FMA: bool>(&self, x: &mut [f64]) {
         let n = self.n;
-        if n <= 2 * B || B < 3 {
-            return self.solve_generic(x);
+        let x = &mut x[..n];
+        // Forward L z = r; win[m] = z_{i−B+m}.
+        let mut win = [0.0f64; B];
+        for (xi, row) in x.iter_mut().zip(self.fwd.chunks_exact(B)) {
+            let row: &[f64; B] = row.try_into().unwrap();
+            let mut t = *xi;
+            for m in 0..B {
+                t = madd::<FMA>(-row[m], win[m], t);
+            }
+            // A fresh array, not an in-place shift (which becomes a memmove through the
+            // stack): the window stays in registers.
+            win = std::array::from_fn(|m| if m + 1 < B { win[m + 1] } else { t });
+            *xi = t;
         }
-        // Forward L z = r; rows with fewer than B predecessors have zero-padded storage.
-        for i in 0..B {
-            let mut s = x[i];
-            for m in (B - i)..B {
-                s -= self.fwd[i * B + m] * x[i + m - B];
+        // Backward Lᵀ x = D⁻¹ z; win[m] = x_{i+1+m}.
+        let mut win = [0.0f64; B];
+        let rows = x.iter_mut().zip(self.bwd.chunks_exact(B)).zip(&self.d_inv);
+        for ((xi, row), d) in rows.rev() {
+            let row: &[f64; B] = row.try_into().unwrap();
+            let mut t = *xi * d;
+            for m in (0..B).rev() {
+                t = madd::<FMA>(-row[m], win[m], t);
             }
-            x[i] = s;
+            win = std::array::from_fn(|m| if m == 0 { t } else { win[m - 1] });
+            *xi = t;
         }
-        let (mut p2, mut p1) = (x[B - 2], x[B - 1]);
-        for i in B..n {
-            let row: &[f64; B] = self.fwd[i * B..i * B + B].try_into().unwrap();
-            let xs: &[f64; B] = x[i - B..i].try_into().unwrap();
-            let (mut s0, mut s1) = (0.0, 0.0);
-            let mut m = 0;
-            while m + 1 < B - 2 {
-                s0 += row[m] * xs[m];
-                s1 += row[m + 1] * xs[m + 1];
-                m += 2;
+    }
+
+    /// Substitutions for wide bands (the ballast-shear track's half-width 32): the terms of
+    /// the unknowns older than the last [`WIDE_TAIL`] are summed in four independent partial
+    /// sums (throughput), the last ones are chained one by one from registers (latency), as
+    /// in [`BandLdlt::solve_window`].
+    #[inline(always)]
+    fn solve_wide<const FMA: bool>(&self, x: &mut [f64]) {
+        const T: usize = WIDE_TAIL;
+        let (n, b) = (self.n, self.b);
+        debug_assert!(b > T);
+        let x = &mut x[..n];
+        let older = |row: &[f64], xs: &[f64]| -> f64 {
+            let mut acc = [0.0f64; 4];
+            let (r4, x4) = (row.chunks_exact(4), xs.chunks_exact(4));
+            let (rr, xr) = (r4.remainder(), x4.remainder());
+            for (r, v) in r4.zip(x4) {
+                for l in 0..4 {
+                    acc[l] = madd::<FMA>(r[l], v[l], acc[l]);
+                }
             }
-            if m < B - 2 {
-                s0 += row[m] * xs[m];
+            for (l, (r, v)) in rr.iter().zip(xr).enumerate() {
+                acc[l] = madd::<FMA>(*r, *v, acc[l]);
             }
-            let xi = (x[i] - (s0 + s1)) - row[B - 2] * p2 - row[B - 1] * p1;
-            x[i] = xi;
-            p2 = p1;
-            p1 = xi;
+            (acc[0] + acc[1]) + (acc[2] + acc[3])
+        };
+        // Forward; rows before b have zero-padded storage (x before 0 taken as 0).
+        let head = b.min(n);
+        for i in 0..head {
+            let row = &self.fwd[i * b..i * b + b];
+            let mut t = x[i];
+            for m in b - i..b {
+                t = madd::<FMA>(-row[m], x[i + m - b], t);
+            }
+            x[i] = t;
         }
-        // Backward Lᵀ x = D⁻¹ z.
-        for i in (n - B..n).rev() {
-            let mut s = x[i] * self.d_inv[i];
-            for m in 0..(n - 1 - i) {
-                s -= self.bwd[i * B + m] * x[i + 1 + m];
+        if n > b {
+            let mut win = [0.0f64; T];
+            win.copy_from_slice(&x[b - T..b]);
+            for i in b..n {
+                let row = &self.fwd[i * b..i * b + b];
+                let mut t = x[i] - older(&row[..b - T], &x[i - b..i - T]);
+                for m in 0..T {
+                    t = madd::<FMA>(-row[b - T + m], win[m], t);
+                }
+                win = std::array::from_fn(|m| if m + 1 < T { win[m + 1] } else { t });
+                x[i] = t;
             }
-            x[i] = s;
         }
-        let (mut p1, mut p2) = (x[n - B], x[n - B + 1]);
-        for i in (0..n - B).rev() {
-            let row: &[f64; B] = self.bwd[i * B..i * B + B].try_into().unwrap();
-            let xs: &[f64; B] = x[i + 1..i + 1 + B].try_into().unwrap();
-            let (mut s0, mut s1) = (0.0, 0.0);
-            let mut m = 2;
-            while m + 1 < B {
-                s0 += row[m] * xs[m];
-                s1 += row[m + 1] * xs[m + 1];
-                m += 2;
+        // Backward; bwd[i b + m] = L(i+1+m, i), zero past the last row.
+        for i in (n.saturating_sub(b)..n).rev() {
+            let row = &self.bwd[i * b..i * b + b];
+            let mut t = x[i] * self.d_inv[i];
+            for m in 0..n - 1 - i {
+                t = madd::<FMA>(-row[m], x[i + 1 + m], t);
             }
-            if m < B {
-                s0 += row[m] * xs[m];
+            x[i] = t;
+        }
+        if n > b {
+            let mut win = [0.0f64; T];
+            win.copy_from_slice(&x[n - b..n - b + T]);
+            for i in (0..n - b).rev() {
+                let row = &self.bwd[i * b..i * b + b];
+                let mut t = x[i] * self.d_inv[i] - older(&row[T..], &x[i + 1 + T..i + 1 + b]);
+                for m in (0..T).rev() {
+                    t = madd::<FMA>(-row[m], win[m], t);
+                }
+                win = std::array::from_fn(|m| if m == 0 { t } else { win[m - 1] });
+                x[i] = t;
             }
-            let xi = (x[i] * self.d_inv[i] - (s0 + s1)) - row[1] * p2 - row[0] * p1;
-            x[i] = xi;
-            p2 = p1;
-            p1 = xi;
         }
     }
 }
+
+/// Unknowns chained from registers in [`BandLdlt::solve_wide`].
+const WIDE_TAIL: usize = 4;
 
 #[cfg(test)]
 mod tests {
@@ -603,10 +715,60 @@ mod tests {
             assert!((r[i] - r2[i]).abs() < 1e-12 * (1.0 + r2[i].abs()));
         }
         let mut g = r.clone();
-        f.solve_generic(&mut g);
+        f.solve_textbook(&mut g);
         f.solve_in_place(&mut r);
         for i in 0..60 {
             assert!((r[i] - x_true[i]).abs() < 1e-12 && (g[i] - r[i]).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn every_solve_kernel_matches_the_textbook_substitutions() {
+        // Register-window kernels (b ≤ 10) and the wide kernel (b > 10, the ballast-shear
+        // band's 32 among them), on bands longer and shorter than the matrix.
+        for b in 1..=34 {
+            for n in [1, 3, b, b + 1, 2 * b + 3, 97] {
+                let a = sample(n, b);
+                let f = BandLdlt::factor(&a).unwrap();
+                let x_true: Vec<f64> = (0..n).map(|i| (i as f64 * 0.61).sin() + 0.3).collect();
+                let mut r = vec![0.0; n];
+                a.mul_into(&x_true, &mut r);
+                let mut g = r.clone();
+                f.solve_textbook(&mut g);
+                f.solve_in_place(&mut r);
+                for i in 0..n {
+                    // Same arithmetic in another order (and fused): rounding-level agreement.
+                    assert!((r[i] - g[i]).abs() < 1e-13, "b {b} n {n} row {i}");
+                    assert!((r[i] - x_true[i]).abs() < 1e-12, "b {b} n {n} row {i}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn pair_band_kernels_match_the_row_loop_at_every_width() {
+        // Fixed-width AVX2 kernels for rows of up to 12 entries, the row loop beyond.
+        for b in [1, 2, 3, 5, 7, 9, 12] {
+            let n = 45;
+            let a = sample(n, b);
+            let mut c = sample(n, b);
+            c.add(3, 3 + b, 0.5);
+            let p = PairBand::new(&a, &c);
+            let mut xz = vec![0.0; p.input_len()];
+            for j in 0..n {
+                xz[p.slot(j)] = (j as f64).sin();
+                xz[p.slot(j) + 1] = (j as f64 * 0.3).cos();
+            }
+            let f: Vec<f64> = (0..n).map(|i| i as f64 * 0.01).collect();
+            let (mut y, mut y2) = (vec![0.0; n], vec![0.0; n]);
+            p.mul_add_into(&xz, &f, &mut y);
+            p.mul_add_rows(&xz, &f, &mut y2);
+            for i in 0..n {
+                assert!(
+                    (y[i] - y2[i]).abs() < 1e-12 * (1.0 + y2[i].abs()),
+                    "b {b} row {i}"
+                );
+            }
         }
     }
 

@@ -239,6 +239,7 @@ impl ContactPatch {
     /// bottom `psi_b`; `reach` = (upper bound of the elastic rail deflection over the window)
     /// − z1 at the current state, `safety` the margin that the step may change it by.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     pub fn prepare(
         &mut self,
         x_wheel: f64,
@@ -404,6 +405,7 @@ impl ContactPatch {
     /// Evaluates the contact forces on the block DOFs (`f`, internal-force sign: +F N_i on the
     /// rail, −F on z1) and their tangent `t` (row-major, stride `stride`), both accumulated.
     /// Returns the total contact force.
+    #[inline(always)]
     pub fn evaluate(
         &mut self,
         st: &BlockState,

@@ -162,6 +162,50 @@ enum Mode {
     Dynamic,
 }
 
+/// Newmark's velocity and acceleration of the accepted step, and the next step's history
+/// terms (p, q) interleaved as [`PairBand::slot`] lays them out, in one pass. Returns a sum of
+/// the p terms (finite exactly when the state is), kept in four partial sums so that it is no
+/// serial chain.
+#[inline]
+fn accept_state(
+    nm: &Newmark,
+    u: &[f64],
+    u_new: &[f64],
+    v: &mut [f64],
+    a: &mut [f64],
+    history: &mut [f64],
+) -> f64 {
+    let mut check = [0.0f64; 4];
+    let n = u.len();
+    // Four DOFs at a time as arrays, which the compiler turns into 4-wide vector code.
+    let rows = u
+        .chunks_exact(4)
+        .zip(u_new.chunks_exact(4))
+        .zip(v.chunks_exact_mut(4).zip(a.chunks_exact_mut(4)))
+        .zip(history.chunks_exact_mut(8));
+    for (((u0, u1), (v, a)), h) in rows {
+        for l in 0..4 {
+            let (vel, acc) = nm.update(u0[l], v[l], a[l], u1[l]);
+            v[l] = vel;
+            a[l] = acc;
+            let (p, q) = nm.history(u1[l], vel, acc);
+            h[2 * l] = p;
+            h[2 * l + 1] = q;
+            check[l] += p;
+        }
+    }
+    for i in n / 4 * 4..n {
+        let (vel, acc) = nm.update(u[i], v[i], a[i], u_new[i]);
+        v[i] = vel;
+        a[i] = acc;
+        let (p, q) = nm.history(u_new[i], vel, acc);
+        history[2 * i] = p;
+        history[2 * i + 1] = q;
+        check[0] += p;
+    }
+    (check[0] + check[1]) + (check[2] + check[3])
+}
+
 impl Simulation {
     /// Takes a built model and finds its static equilibrium (MODEL.md §0).
     pub fn from_model(model: Model, settings: SolverSettings) -> Result<Self, RunError> {
@@ -355,6 +399,7 @@ impl Simulation {
         self.model.start_position + self.model.speed * t
     }
 
+    #[inline(always)]
     fn prepare_contact(&mut self, c: usize, t: f64, reach: f64, safety: f64) {
         let x = self.wheel_position_at(t) + self.model.wheels[c].offset;
         let m = &self.model;
@@ -377,6 +422,7 @@ impl Simulation {
     /// Builds S: one contact block per wheel (rail DOFs of the touched elements, then the
     /// wheel's DOF; in statics the wheel DOF is always there), then the DOFs of the links in
     /// `s_links`.
+    #[inline(always)]
     fn build_set(&mut self, mode: Mode) {
         for &d in &self.s_dofs {
             self.local_of[d] = NONE;
@@ -428,6 +474,7 @@ impl Simulation {
     }
 
     /// Newton on the condensed system. `xs` holds the initial guess; on return the solution.
+    #[inline(always)]
     fn newton(&mut self, mode: Mode) -> Result<usize, String> {
         let s = self.s_dofs.len();
         let gain = if mode == Mode::Dynamic {
@@ -584,6 +631,7 @@ impl Simulation {
 
     /// Recovers the full state u_new = y − A⁻¹ S f and checks the links outside S.
     /// Returns true when every link outside S agrees with the base state.
+    #[inline(always)]
     fn recover_and_check(&mut self, mode: Mode) -> bool {
         self.u_new.copy_from_slice(&self.y);
         for (i, &d) in self.s_dofs.iter().enumerate() {
@@ -634,6 +682,7 @@ impl Simulation {
         self.s_links.contains(&li)
     }
 
+    #[inline(always)]
     fn load_set_state(&mut self, mode: Mode) {
         let s = self.s_dofs.len();
         self.us.clear();
@@ -735,6 +784,7 @@ impl Simulation {
         Ok(())
     }
 
+    #[inline(always)]
     fn fill_support_forces(&mut self) {
         for j in 0..self.model.sleepers.len() {
             self.pad_forces[j] = self.model.pad_force(j, &self.u, &self.v);
@@ -744,12 +794,34 @@ impl Simulation {
 
     /// Advances one time step.
     pub fn advance(&mut self) -> Result<(), RunError> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU supports the features the function is compiled for.
+            return unsafe { self.advance_avx2() };
+        }
+        self.advance_body()
+    }
+
+    /// The step compiled for AVX2 (wider element-wise loops, rounding instructions instead of
+    /// library calls). The arithmetic is the same operation by operation: no contraction into
+    /// fused multiply–adds happens without an explicit `mul_add`, so both builds give the same
+    /// results.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA (checked by the caller).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn advance_avx2(&mut self) -> Result<(), RunError> {
+        self.advance_body()
+    }
+
+    #[inline(always)]
+    fn advance_body(&mut self) -> Result<(), RunError> {
         let t1 = self.time + self.nm.dt;
         let n = self.model.n;
-        self.mc.mul_into(&self.history, &mut self.y);
-        for (y, f) in self.y.iter_mut().zip(&self.ext_load) {
-            *y += f;
-        }
+        self.mc
+            .mul_add_into(&self.history, &self.ext_load, &mut self.y);
         self.fac.solve_in_place(&mut self.y);
 
         let mut safety = 5e-5 + 5.0 * self.nm.dt;
@@ -799,19 +871,14 @@ impl Simulation {
             }
         }
         // Accept: velocities, accelerations and the next step's history in one pass.
-        let mut check = 0.0;
-        for i in 0..n {
-            let (vel, acc) = self
-                .nm
-                .update(self.u[i], self.v[i], self.a[i], self.u_new[i]);
-            self.v[i] = vel;
-            self.a[i] = acc;
-            let (p, q) = self.nm.history(self.u_new[i], vel, acc);
-            let k = self.mc.slot(i);
-            self.history[k] = p;
-            self.history[k + 1] = q;
-            check += p;
-        }
+        let check = accept_state(
+            &self.nm,
+            &self.u[..n],
+            &self.u_new[..n],
+            &mut self.v[..n],
+            &mut self.a[..n],
+            &mut self.history[..2 * n],
+        );
         std::mem::swap(&mut self.u, &mut self.u_new);
         self.time = t1;
         self.step_index += 1;
@@ -840,6 +907,7 @@ impl Simulation {
     }
 
     /// Upper bound of the elastic rail deflection over the contact window at time t, minus z1.
+    #[inline(always)]
     fn reach_at(&self, c: usize, t: f64, u: &[f64]) -> f64 {
         let m = &self.model;
         let x = self.wheel_position_at(t) + m.wheels[c].offset;
@@ -857,6 +925,7 @@ impl Simulation {
         wmax + 8.0 / 27.0 * le * smax - u[m.wheels[c].dof]
     }
 
+    #[inline(always)]
     fn max_penetration(&self) -> f64 {
         self.contacts
             .iter()

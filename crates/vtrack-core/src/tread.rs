@@ -197,8 +197,10 @@ pub enum Representation {
 pub struct Tread {
     r0: f64,
     defects: Vec<Defect>,
-    /// Fourier table: values and slopes of the deviation at TABLE_N equally spaced angles.
-    table: Option<(Vec<f64>, Vec<f64>)>,
+    /// Fourier table: per node of TABLE_N equally spaced angles, the deviation and its slope
+    /// times the node spacing (what the cubic Hermite interpolant takes), side by side so that
+    /// one lookup reads one pair.
+    table: Option<Vec<[f64; 2]>>,
     /// Angular intervals (centre, half-width) outside which the deviation is negligible for the
     /// contact geometry (exact: the defect supports; Fourier: widened by three shortest waves).
     zones: Vec<(f64, f64)>,
@@ -235,8 +237,10 @@ impl Tread {
                 .fold(0.0, f64::max);
         if let Representation::Fourier { harmonics } = repr {
             let (a, b) = fourier_coefficients(r0, &defects, harmonics);
-            let t = tabulate(&a, &b);
-            r_max = r0 + t.0.iter().cloned().fold(0.0, f64::max) + 1e-9;
+            let (val, der) = tabulate(&a, &b);
+            r_max = r0 + val.iter().cloned().fold(0.0, f64::max) + 1e-9;
+            let h = TAU / TABLE_N as f64;
+            let t: Vec<[f64; 2]> = val.iter().zip(&der).map(|(v, d)| [*v, d * h]).collect();
             let widen = 3.0 * TAU / harmonics.max(1) as f64;
             for z in &mut zones {
                 z.1 += widen;
@@ -271,7 +275,7 @@ impl Tread {
     }
 
     /// Radius deviation R(ψ) − R0 and dR/dψ.
-    #[inline]
+    #[inline(always)]
     pub fn deviation(&self, psi: f64) -> (f64, f64) {
         // One turn of correction covers the angles of a contact window around a wrapped ψ_b;
         // anything else takes the general path.
@@ -288,17 +292,19 @@ impl Tread {
     }
 
     /// `deviation` for ψ already in [0, 2π).
-    #[inline]
+    #[inline(always)]
     fn deviation_wrapped(&self, psi: f64) -> (f64, f64) {
         match &self.table {
-            Some((v, d)) => {
-                let h = TAU / TABLE_N as f64;
-                let x = psi / h;
+            Some(table) => {
+                // Products with the reciprocal spacing, not quotients (no division per point).
+                const NODES_PER_RADIAN: f64 = TABLE_N as f64 / TAU;
+                let x = psi * NODES_PER_RADIAN;
                 let i = (x as usize).min(TABLE_N - 1);
                 let t = x - i as f64;
                 let j = (i + 1) & (TABLE_N - 1);
-                let (val, dt) = cubic_hermite(t, v[i], d[i] * h, v[j], d[j] * h);
-                (val, dt / h)
+                let ([v0, m0], [v1, m1]) = (table[i], table[j]);
+                let (val, dt) = cubic_hermite(t, v0, m0, v1, m1);
+                (val, dt * NODES_PER_RADIAN)
             }
             None => self.exact_deviation(psi),
         }
@@ -353,7 +359,7 @@ impl Tread {
 
     /// [`Tread::depth_below_centre`] with ψ_b wrapped and the zone membership known (from
     /// [`Tread::at_bottom`]), as the contact's inner loop uses it.
-    #[inline]
+    #[inline(always)]
     pub fn depth_in(&self, psi_b: f64, in_zone: bool, s: f64, phi0: f64, h0: f64) -> (f64, f64) {
         if self.defects.is_empty() {
             return (h0, 0.0);
@@ -363,9 +369,10 @@ impl Tread {
             if self.table.is_none() {
                 return (h0, 0.0);
             }
-            let c0 = h0 / self.r0;
+            // ε / cos φ0 with cos φ0 = h0/R0.
+            let sec0 = self.r0 / h0;
             let (e, de) = self.deviation(psi);
-            return (h0 + e / c0, de / c0);
+            return (h0 + e * sec0, de * sec0);
         }
         let mut phi = phi0;
         for _ in 0..3 {

@@ -126,7 +126,7 @@ fn impact_converges_in_time_step_and_contact_points() {
 }
 
 /// The reference case at the README's Δt = 1e-5 s with its own NP = 1001: the peak is pinned
-/// to the bit (recorded before the "one house" refactor, which must change no result), and the
+/// (recorded before the "one house" refactor, which must change no result), and the
 /// solver's counters are pinned to a band, so that a change making Newton or the active set
 /// work harder fails here and not only in a benchmark (russell's practice).
 #[test]
@@ -134,9 +134,13 @@ fn reference_summary_and_solver_counters_are_pinned() {
     let mut c = presets::zygiene2015();
     c.simulation.time_step = 1e-5;
     let s = summary(&c);
-    assert_eq!(
-        s.peak_contact_force_n, 321790.974503944,
-        "bit-identical peak"
+    // Pinned to the bit until the step kernels of issue 14 (fused multiply–adds, sums in
+    // another order): since then equal within 1e-9 relative (the issue's bound for a changed
+    // arithmetic order; measured 1.4e-10), on any processor with or without FMA.
+    let peak = s.peak_contact_force_n;
+    assert!(
+        (peak / 321790.974503944 - 1.0).abs() < 1e-9,
+        "peak {peak} moved from the pinned 321790.974503944 N"
     );
     assert_eq!(s.steps, 56_000);
     assert_eq!(s.contact_loss_count, 5);
