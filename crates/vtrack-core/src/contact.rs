@@ -283,13 +283,6 @@ impl ContactPatch {
         let flat_rail = rail_top.is_flat();
         for k in self.lo..self.hi {
             let x = x_wheel + self.s[k];
-            let e = ((x * inv_le).floor().max(0.0) as usize).min(elements - 1);
-            let xi = x * inv_le - e as f64;
-            let (nn, dn) = timoshenko_n_dn(xi, element_length, inv_le, self.shear_parameter);
-            self.elem[k] = e;
-            self.xi[k] = xi;
-            self.n[k] = nn;
-            self.nx[k] = dn;
             let (rz, drz) = if flat_rail {
                 (0.0, 0.0)
             } else {
@@ -304,6 +297,29 @@ impl ContactPatch {
             if self.law.model == PatchLaw::SeedLiteral {
                 self.radius_scale[k] = ((h * h + self.s[k] * self.s[k]).sqrt() / self.r0).sqrt();
             }
+        }
+        if !bilateral {
+            // Points whose geometric gap exceeds what the rail can rise by (reach + safety)
+            // cannot touch in this step: trim them from both ends of the candidate range (the
+            // circle bound above uses the largest radius of the whole tread; this one the
+            // tread at each point).
+            let floor = -(reach + safety);
+            while self.lo < self.hi && self.g[self.lo] <= floor {
+                self.lo += 1;
+            }
+            while self.hi > self.lo && self.g[self.hi - 1] <= floor {
+                self.hi -= 1;
+            }
+        }
+        for k in self.lo..self.hi {
+            let x = x_wheel + self.s[k];
+            let e = ((x * inv_le).floor().max(0.0) as usize).min(elements - 1);
+            let xi = x * inv_le - e as f64;
+            let (nn, dn) = timoshenko_n_dn(xi, element_length, inv_le, self.shear_parameter);
+            self.elem[k] = e;
+            self.xi[k] = xi;
+            self.n[k] = nn;
+            self.nx[k] = dn;
             e_first = e_first.min(e);
             e_last = e_last.max(e);
         }
