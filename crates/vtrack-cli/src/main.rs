@@ -453,16 +453,33 @@ fn run(
             cfg.track_length()
         );
     }
+    // The time series and pad tables go to disk as the run goes (memory bounded for any
+    // duration); the results keep a thinned copy for the plots (every row below 100 000).
     let options = RunOptions {
         stop: Some(stop.clone()),
         label: loaded.preset.clone(),
-        ..RunOptions::default()
+        record: vtrack_core::results::Record::Thinned,
     };
+    let mut stream = vtrack_io::stream::TableStream::new(
+        &out,
+        format,
+        vtrack_core::results::output_decimation(&cfg),
+        run_dir::parquet_metadata(loaded.preset.as_deref()),
+    );
     let mut progress = progress::Progress::new(step_count(&cfg), cfg.simulation.duration, quiet);
     // Measuring zones of [wayside]: a detector observer beside the progress bar.
     let mut detector =
         vtrack_wayside::detector::Detector::new(vtrack_wayside::detector::zones_of(cfg.config()));
-    let results = match simulate(&cfg, &options, &mut (&mut progress, &mut detector)) {
+    let outcome = simulate(
+        &cfg,
+        &options,
+        &mut (&mut progress, (&mut detector, &mut stream)),
+    );
+    if let Some(e) = stream.error() {
+        // The tables could not be written (disk full, folder removed): the run was stopped.
+        return fail_io(e);
+    }
+    let results = match outcome {
         Ok(r) => r,
         Err(e) => {
             let code = match e {
@@ -498,7 +515,9 @@ fn run(
             let names: Vec<String> = profile::FILES.iter().map(|s| s.to_string()).collect();
             run_dir::record(&out, &names).and_then(|_| profile::write(&out, &cfg))
         })
-        .and_then(|_| run_dir::write_results(&out, &results, &toml_text, format));
+        .and_then(|_| run_dir::record(&out, &stream.names()))
+        .and_then(|_| stream.commit())
+        .and_then(|_| run_dir::write_results_streamed(&out, &results, &toml_text, format));
     if let Err(e) = written {
         return fail_io(&e);
     }

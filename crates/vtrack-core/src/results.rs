@@ -455,6 +455,62 @@ pub enum Record {
     /// The summary (peaks, losses, sleepers, impacts, spectra) without the tables: what a
     /// sweep case needs, in memory independent of the run length.
     Summary,
+    /// Every k-th output row, k chosen so that at most [`MAX_KEPT_ROWS`] series rows and
+    /// [`MAX_KEPT_PAD_VALUES`] pad forces are held (k = 1 for runs below both): for the plots
+    /// of a run whose full tables a front end streams to disk as the run goes
+    /// ([`series_row`], [`output_decimation`]), so memory does not grow with the duration.
+    Thinned,
+}
+
+/// Most time-series rows a [`Record::Thinned`] collector holds.
+pub const MAX_KEPT_ROWS: usize = 100_000;
+/// Most pad forces (rows × sleepers) a [`Record::Thinned`] collector holds.
+pub const MAX_KEPT_PAD_VALUES: usize = 2_500_000;
+
+/// Steps between two output rows (`simulation.output_interval` in whole steps, at least one);
+/// a step is an output row when its index is a multiple of this (the static state, index 0,
+/// is the first).
+pub fn output_decimation(cfg: &Config) -> usize {
+    ((cfg.simulation.output_interval / cfg.simulation.time_step).round() as usize).max(1)
+}
+
+/// One row of the time series ([`SERIES_COLUMNS`]) at a step: the single definition the
+/// collector and the streaming table writers share.
+pub fn series_row(s: &Step<'_>) -> [f64; NCOL] {
+    let lg = s.longitudinal();
+    let (points, patch) = s.patch();
+    let (z, v, a) = (
+        s.vehicle_displacement,
+        s.vehicle_velocity,
+        s.vehicle_acceleration,
+    );
+    [
+        s.time,
+        s.wheel_position,
+        s.contact_force,
+        points as f64,
+        patch,
+        z[0],
+        z[1],
+        z[2],
+        z[3],
+        v[0],
+        v[1],
+        v[2],
+        v[3],
+        a[0],
+        a[1],
+        a[2],
+        a[3],
+        s.rail_deflection(),
+        lg.sliding_velocity,
+        lg.creepage,
+        lg.friction_force,
+        lg.friction_torque,
+        lg.normal_moment,
+        s.newton_iterations as f64,
+        s.wheel_forces.get(1).copied().unwrap_or(0.0),
+    ]
 }
 
 /// Observer collecting the results of a run.
@@ -463,6 +519,8 @@ pub struct ResultsCollector {
     preset: Option<String>,
     dt: f64,
     decimation: usize,
+    /// Output rows kept in memory: every `keep_every`-th (see [`Record::Thinned`]).
+    keep_every: usize,
     merge_gap: f64,
     impact_window: f64,
     sleeper_x: Vec<f64>,
@@ -507,7 +565,7 @@ impl ResultsCollector {
     pub fn with_record(cfg: &Config, model: &Model, preset: Option<&str>, record: Record) -> Self {
         let dt = cfg.simulation.time_step;
         let steps = (cfg.simulation.duration / dt).round() as usize;
-        let decimation = ((cfg.simulation.output_interval / dt).round() as usize).max(1);
+        let decimation = output_decimation(cfg);
         let block = steps.div_ceil(MAX_SPECTRUM_SAMPLES).max(1);
         let ns = model.sleepers.len();
         let windows: Vec<ImpactWindow> = impact_windows(cfg, model)
@@ -527,16 +585,25 @@ impl ResultsCollector {
             })
             .collect();
         let n_windows = windows.len();
-        let rows = if record == Record::Full {
-            steps / decimation + 2
-        } else {
+        let all_rows = steps / decimation + 1;
+        let keep_every = match record {
+            Record::Thinned => all_rows
+                .div_ceil(MAX_KEPT_ROWS)
+                .max((all_rows * ns).div_ceil(MAX_KEPT_PAD_VALUES))
+                .max(1),
+            _ => 1,
+        };
+        let rows = if record == Record::Summary {
             0
+        } else {
+            all_rows / keep_every + 2
         };
         Self {
             record,
             preset: preset.map(str::to_string),
             dt,
             decimation,
+            keep_every,
             merge_gap: cfg.simulation.loss_merge_gap,
             impact_window: cfg.simulation.impact_window,
             sleeper_x: model.sleeper_x.clone(),
@@ -831,41 +898,12 @@ impl Observer for ResultsCollector {
             self.acc_a = 0.0;
             self.acc_n = 0;
         }
-        if self.record == Record::Full && s.index.is_multiple_of(self.decimation) {
-            let lg = s.longitudinal();
-            let (points, patch) = s.patch();
-            let (z, v, a) = (
-                s.vehicle_displacement,
-                s.vehicle_velocity,
-                s.vehicle_acceleration,
-            );
-            self.series.rows.push([
-                t,
-                s.wheel_position,
-                f,
-                points as f64,
-                patch,
-                z[0],
-                z[1],
-                z[2],
-                z[3],
-                v[0],
-                v[1],
-                v[2],
-                v[3],
-                a[0],
-                a[1],
-                a[2],
-                a[3],
-                s.rail_deflection(),
-                lg.sliding_velocity,
-                lg.creepage,
-                lg.friction_force,
-                lg.friction_torque,
-                lg.normal_moment,
-                s.newton_iterations as f64,
-                s.wheel_forces.get(1).copied().unwrap_or(0.0),
-            ]);
+        if self.record != Record::Summary
+            && s.index.is_multiple_of(self.decimation)
+            && (s.index / self.decimation).is_multiple_of(self.keep_every)
+        {
+            debug_assert!(s.time == t && s.contact_force == f);
+            self.series.rows.push(series_row(s));
             self.pad_times.push(t);
             self.pad_rows.extend_from_slice(s.pad_forces);
         }

@@ -4,6 +4,7 @@
 //!   core's dotted paths) and CSV side files, validated; the commented TOML of `vtrack config`;
 //! - [`points`]: the CSV side files (rail unevenness, measured treads);
 //! - [`table`]: column tables as CSV and Parquet;
+//! - [`stream`]: the time series and pad tables written while the run goes (bounded memory);
 //! - [`run_dir`]: a run folder: checked before the run, every file written atomically, the
 //!   summary last, and read back for `vtrack plot` and `vtrack compare`.
 //!
@@ -14,6 +15,7 @@ pub mod frame;
 pub mod load;
 pub mod points;
 pub mod run_dir;
+pub mod stream;
 pub mod table;
 
 pub use error::Error;

@@ -260,6 +260,39 @@ pub fn write_results(
     config_toml: &str,
     format: TableFormat,
 ) -> Result<Vec<String>, Error> {
+    write_run_files(dir, r, config_toml, format, true)
+}
+
+/// [`write_results`] for a run whose time series and pad tables were streamed
+/// ([`crate::stream::TableStream`], committed before): everything else, the summary last.
+pub fn write_results_streamed(
+    dir: &Path,
+    r: &RunResults,
+    config_toml: &str,
+    format: TableFormat,
+) -> Result<Vec<String>, Error> {
+    write_run_files(dir, r, config_toml, format, false)
+}
+
+/// The Parquet key-value metadata of a run's tables.
+pub fn parquet_metadata(preset: Option<&str>) -> Vec<(&'static str, String)> {
+    vec![
+        ("vtrack.version", env!("CARGO_PKG_VERSION").to_string()),
+        ("vtrack.preset", preset.unwrap_or_default().to_string()),
+        (
+            "vtrack.units",
+            "SI; the unit is the column name's suffix (_s, _m, _n, _m_s, _m_s2, _n_m)".into(),
+        ),
+    ]
+}
+
+fn write_run_files(
+    dir: &Path,
+    r: &RunResults,
+    config_toml: &str,
+    format: TableFormat,
+    tables: bool,
+) -> Result<Vec<String>, Error> {
     let summary = serde_json::to_string_pretty(&r.summary)
         .map_err(|e| Error::write(dir.join("summary.json"), e))?;
     // A rerun into the same folder in another format must not leave the old run's table.
@@ -271,21 +304,18 @@ pub fn write_results(
         }
     }
     let mut files: Vec<(String, Vec<u8>)> = vec![("config.toml".into(), config_toml.into())];
-    let meta = [
-        ("vtrack.version", env!("CARGO_PKG_VERSION").to_string()),
-        (
-            "vtrack.preset",
-            r.summary.preset.clone().unwrap_or_default(),
-        ),
-        (
-            "vtrack.units",
-            "SI; the unit is the column name's suffix (_s, _m, _n, _m_s, _m_s2, _n_m)".into(),
-        ),
-    ];
-    for (stem, table) in [
-        ("timeseries", timeseries_table(r)),
-        ("pad_forces", pad_table(r)),
-    ] {
+    let meta = parquet_metadata(r.summary.preset.as_deref());
+    let kept: &[&str] = if tables {
+        &["timeseries", "pad_forces"]
+    } else {
+        &[]
+    };
+    for &stem in kept {
+        let table = if stem == "timeseries" {
+            timeseries_table(r)
+        } else {
+            pad_table(r)
+        };
         if format.csv() {
             files.push((format!("{stem}.csv"), table.to_csv().into_bytes()));
         }

@@ -63,26 +63,17 @@ impl Table {
         let mut s = String::with_capacity(self.rows() * self.names.len() * 16 + 256);
         s.push_str(&self.names.join(","));
         s.push('\n');
-        let int: Vec<bool> = self.names.iter().map(|n| is_integer(n)).collect();
+        let int = integer_columns(&self.names);
+        let mut row = vec![0.0; self.names.len()];
         for i in 0..self.rows() {
-            for (j, c) in self.columns.iter().enumerate() {
-                if j > 0 {
-                    s.push(',');
-                }
-                if int[j] {
-                    let _ = write!(s, "{}", c[i] as i64);
-                } else {
-                    s.push_str(&num(c[i]));
-                }
+            for (r, c) in row.iter_mut().zip(&self.columns) {
+                *r = c[i];
             }
-            s.push('\n');
+            csv_line(&mut s, &row, &int);
         }
         s
     }
 
-    /// Parses a CSV written by [`Table::to_csv`] (or by any tool keeping a header line of
-    /// names and numeric cells), with the one CSV reader of [`crate::points`] (delimiter
-    /// detected, `#` comments, BOM, every row the header's width). `what` names the file.
     pub fn from_csv(text: &str, what: &str) -> Result<Table, String> {
         let delimiter = crate::points::detect_delimiter(text);
         let mut records = crate::points::reader(text, delimiter).into_records();
@@ -122,51 +113,10 @@ impl Table {
 
     /// The table as a Parquet file; `metadata` goes into the file's key-value metadata.
     pub fn to_parquet(&self, metadata: &[(&str, String)]) -> Result<Vec<u8>, String> {
-        let err = |e: parquet::errors::ParquetError| format!("Parquet: {e}");
-        let fields = self
-            .names
-            .iter()
-            .map(|n| {
-                let physical = if is_integer(n) {
-                    parquet::basic::Type::INT32
-                } else {
-                    parquet::basic::Type::DOUBLE
-                };
-                Type::primitive_type_builder(n, physical)
-                    .with_repetition(parquet::basic::Repetition::REQUIRED)
-                    .build()
-                    .map(Arc::new)
-            })
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(err)?;
-        let schema = Type::group_type_builder("vtrack")
-            .with_fields(fields)
-            .build()
-            .map_err(err)?;
-        let props = writer_properties(metadata);
-        let mut buf = Vec::with_capacity(self.rows() * self.names.len() * 8 + 4096);
-        let mut w =
-            SerializedFileWriter::new(&mut buf, Arc::new(schema), Arc::new(props)).map_err(err)?;
-        let mut rg = w.next_row_group().map_err(err)?;
-        let mut j = 0;
-        while let Some(mut col) = rg.next_column().map_err(err)? {
-            let data = &self.columns[j];
-            if is_integer(&self.names[j]) {
-                let ints: Vec<i32> = data.iter().map(|v| *v as i32).collect();
-                col.typed::<Int32Type>()
-                    .write_batch(&ints, None, None)
-                    .map_err(err)?;
-            } else {
-                col.typed::<DoubleType>()
-                    .write_batch(data, None, None)
-                    .map_err(err)?;
-            }
-            col.close().map_err(err)?;
-            j += 1;
-        }
-        rg.close().map_err(err)?;
-        w.close().map_err(err)?;
-        Ok(buf)
+        let buf = Vec::with_capacity(self.rows() * self.names.len() * 8 + 4096);
+        let mut w = parquet_writer(buf, &self.names, metadata)?;
+        write_row_group(&mut w, &self.names, &self.columns)?;
+        w.into_inner().map_err(parquet_error)
     }
 
     /// Reads a Parquet file of DOUBLE / INT32 / INT64 / FLOAT columns (one or more row groups).
@@ -232,6 +182,87 @@ impl Table {
 
 /// vtrack's Parquet layout: PLAIN, uncompressed, no dictionary, chunk statistics, the creator
 /// and the given key-value metadata (every table and frame vtrack writes).
+fn parquet_error(e: parquet::errors::ParquetError) -> String {
+    format!("Parquet: {e}")
+}
+
+/// A Parquet writer of the columns `names` (INT32 for the counts, DOUBLE otherwise, all
+/// required) on `sink`; rows go in by [`write_row_group`], as many groups as wanted.
+pub fn parquet_writer<W: std::io::Write + Send>(
+    sink: W,
+    names: &[String],
+    metadata: &[(&str, String)],
+) -> Result<SerializedFileWriter<W>, String> {
+    let fields = names
+        .iter()
+        .map(|n| {
+            let physical = if is_integer(n) {
+                parquet::basic::Type::INT32
+            } else {
+                parquet::basic::Type::DOUBLE
+            };
+            Type::primitive_type_builder(n, physical)
+                .with_repetition(parquet::basic::Repetition::REQUIRED)
+                .build()
+                .map(Arc::new)
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(parquet_error)?;
+    let schema = Type::group_type_builder("vtrack")
+        .with_fields(fields)
+        .build()
+        .map_err(parquet_error)?;
+    let props = writer_properties(metadata);
+    SerializedFileWriter::new(sink, Arc::new(schema), Arc::new(props)).map_err(parquet_error)
+}
+
+/// Writes one row group: `columns[j]` holds the group's values of column `names[j]`.
+pub fn write_row_group<W: std::io::Write + Send>(
+    w: &mut SerializedFileWriter<W>,
+    names: &[String],
+    columns: &[Vec<f64>],
+) -> Result<(), String> {
+    let mut rg = w.next_row_group().map_err(parquet_error)?;
+    let mut j = 0;
+    while let Some(mut col) = rg.next_column().map_err(parquet_error)? {
+        let data = &columns[j];
+        if is_integer(&names[j]) {
+            let ints: Vec<i32> = data.iter().map(|v| *v as i32).collect();
+            col.typed::<Int32Type>()
+                .write_batch(&ints, None, None)
+                .map_err(parquet_error)?;
+        } else {
+            col.typed::<DoubleType>()
+                .write_batch(data, None, None)
+                .map_err(parquet_error)?;
+        }
+        col.close().map_err(parquet_error)?;
+        j += 1;
+    }
+    rg.close().map_err(parquet_error)?;
+    Ok(())
+}
+
+/// One CSV line of `row` as [`Table::to_csv`] writes it (integers for the count columns).
+pub fn csv_line(out: &mut String, row: &[f64], integer: &[bool]) {
+    for (j, (v, int)) in row.iter().zip(integer).enumerate() {
+        if j > 0 {
+            out.push(',');
+        }
+        if *int {
+            let _ = write!(out, "{}", *v as i64);
+        } else {
+            out.push_str(&num(*v));
+        }
+    }
+    out.push('\n');
+}
+
+/// Which of `names` are stored as integers.
+pub fn integer_columns(names: &[String]) -> Vec<bool> {
+    names.iter().map(|n| is_integer(n)).collect()
+}
+
 pub(crate) fn writer_properties(metadata: &[(&str, String)]) -> WriterProperties {
     WriterProperties::builder()
         .set_compression(Compression::UNCOMPRESSED)
