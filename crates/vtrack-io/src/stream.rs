@@ -18,8 +18,11 @@ use std::path::{Path, PathBuf};
 use vtrack_core::observer::{Flow, Observer, RunStart, Step};
 use vtrack_core::results::{series_row, SERIES_COLUMNS};
 
-/// Rows per Parquet row group (a few MB of the series; the pad table is wider).
+/// Rows per Parquet row group of a narrow table (the time series: 13 MB a group).
 pub const ROW_GROUP_ROWS: usize = 65_536;
+/// Values per row group at most: a wide table (the pad forces of a long track, one column
+/// per sleeper) takes fewer rows a group, so the group being filled stays below 16 MB.
+pub const ROW_GROUP_VALUES: usize = 2 << 20;
 
 /// One table in one format.
 enum Sink {
@@ -58,14 +61,17 @@ impl Sink {
     ) -> Result<Sink, Error> {
         let w = AtomicWriter::create(dir, name)?;
         let w = parquet_writer(w, names, meta).map_err(|e| Error::write(dir.join(name), e))?;
+        let group_rows = ROW_GROUP_ROWS
+            .min(ROW_GROUP_VALUES / names.len().max(1))
+            .max(256);
         Ok(Sink::Parquet {
             w,
             names: names.to_vec(),
             columns: names
                 .iter()
-                .map(|_| Vec::with_capacity(ROW_GROUP_ROWS))
+                .map(|_| Vec::with_capacity(group_rows))
                 .collect(),
-            group_rows: ROW_GROUP_ROWS,
+            group_rows,
         })
     }
 
