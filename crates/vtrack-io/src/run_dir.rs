@@ -198,6 +198,7 @@ pub const MANIFEST: &str = ".vtrack-files";
 pub fn begin(dir: &Path) -> Result<(), Error> {
     prepare(dir)?;
     remove_if_present(&dir.join("summary.json"))?;
+    remove_stale_streams(dir)?;
     let listed = std::fs::read_to_string(dir.join(MANIFEST)).unwrap_or_default();
     for name in listed.lines().filter(|l| is_inside(l)) {
         remove_if_present(&dir.join(name))?;
@@ -220,6 +221,24 @@ pub fn begin(dir: &Path) -> Result<(), Error> {
         }
     }
     remove_if_present(&dir.join(MANIFEST))
+}
+
+/// Removes the temporaries of streamed tables ([`crate::stream::TableStream`]) that another
+/// process left behind (a run killed by SIGKILL or a power cut cannot clean up after itself):
+/// `.timeseries.*.PID.N.tmp` and `.pad_forces.*.PID.N.tmp` of any PID but this one's.
+fn remove_stale_streams(dir: &Path) -> Result<(), Error> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    let ours = format!(".{}.", std::process::id());
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        let streamed = name.starts_with(".timeseries.") || name.starts_with(".pad_forces.");
+        if streamed && name.ends_with(".tmp") && !name.contains(&ours) {
+            remove_if_present(&e.path())?;
+        }
+    }
+    Ok(())
 }
 
 /// Adds files (relative to `dir`) to the folder's manifest, before they are written.

@@ -127,3 +127,24 @@ fn thinned_results_keep_every_kth_row_and_a_dropped_stream_leaves_nothing() {
     let left: Vec<_> = std::fs::read_dir(&dir).unwrap().flatten().collect();
     assert!(left.is_empty(), "{left:?}");
 }
+
+#[test]
+fn a_new_run_removes_the_temporaries_a_killed_run_left() {
+    let dir = folder("killed");
+    // What a run killed mid-stream leaves: hidden temporaries of another process.
+    for name in [
+        ".timeseries.csv.999999.0.tmp",
+        ".pad_forces.parquet.999999.1.tmp",
+    ] {
+        std::fs::write(dir.join(name), b"partial").unwrap();
+    }
+    std::fs::write(dir.join("notes.txt"), b"the user's").unwrap();
+    run_dir::begin(&dir).unwrap();
+    let mut left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .collect();
+    left.sort();
+    assert_eq!(left, vec!["notes.txt".to_string()]);
+}
