@@ -46,8 +46,13 @@ pub const NCOL: usize = SERIES_COLUMNS.len();
 
 /// Spectra above this frequency are searched for peaks (MODEL.md §8 / issue).
 pub const PEAK_SEARCH_MIN_HZ: f64 = 20.0;
-/// Most samples kept for the whole-run spectra (block-averaged beyond).
-const MAX_SPECTRUM_SAMPLES: usize = 4_000_000;
+/// Most samples kept for the whole-run spectra: beyond, the signal is taken as means over
+/// blocks of whole steps. The FFT of the whole run (and its plots) is what grew a long run's
+/// memory once the tables were streamed (a 10 s run peaked at 4× a 0.56 s one); 2¹⁷ keeps the
+/// whole-run spectrum to 10 kHz for runs up to 6.5 s (Nyquist 1/(2 · block · Δt)) and to
+/// 6.5 kHz at 10 s. The reference run (560 000 steps) takes means of 5 steps (5 µs): a 0.4 %
+/// attenuation at 10 kHz, 1e-6 at 100 Hz. The impact spectra use the same samples.
+const MAX_SPECTRUM_SAMPLES: usize = 1 << 17;
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct ContactLoss {

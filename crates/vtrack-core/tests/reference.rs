@@ -145,9 +145,10 @@ fn reference_summary_and_solver_counters_are_pinned() {
     assert_eq!(s.steps, 56_000);
     assert_eq!(s.contact_loss_count, 5);
     // Measured 2.0000536 iterations per step, at most 3, 3 factorisations (statics, dynamics,
-    // one rebase), no loose step.
+    // one rebase), no loose step; 1.99491 since the candidate points are trimmed by their own
+    // gap (issue 14: fewer points entering and leaving the patch between iterations).
     assert!(
-        (2.0..=2.01).contains(&s.newton_iterations_mean),
+        (1.99..=2.01).contains(&s.newton_iterations_mean),
         "{}",
         s.newton_iterations_mean
     );
