@@ -176,32 +176,19 @@ fn accept_state(
     history: &mut [f64],
 ) -> f64 {
     let mut check = [0.0f64; 4];
-    let n = u.len();
-    // Four DOFs at a time as arrays, which the compiler turns into 4-wide vector code.
     let rows = u
-        .chunks_exact(4)
-        .zip(u_new.chunks_exact(4))
-        .zip(v.chunks_exact_mut(4).zip(a.chunks_exact_mut(4)))
-        .zip(history.chunks_exact_mut(8));
-    for (((u0, u1), (v, a)), h) in rows {
-        for l in 0..4 {
-            let (vel, acc) = nm.update(u0[l], v[l], a[l], u1[l]);
-            v[l] = vel;
-            a[l] = acc;
-            let (p, q) = nm.history(u1[l], vel, acc);
-            h[2 * l] = p;
-            h[2 * l + 1] = q;
-            check[l] += p;
-        }
-    }
-    for i in n / 4 * 4..n {
-        let (vel, acc) = nm.update(u[i], v[i], a[i], u_new[i]);
-        v[i] = vel;
-        a[i] = acc;
-        let (p, q) = nm.history(u_new[i], vel, acc);
-        history[2 * i] = p;
-        history[2 * i + 1] = q;
-        check[0] += p;
+        .iter()
+        .zip(u_new)
+        .zip(v.iter_mut().zip(a.iter_mut()))
+        .zip(history.chunks_exact_mut(2));
+    for (i, (((&u0, &u1), (v, a)), h)) in rows.enumerate() {
+        let (vel, acc) = nm.update(u0, *v, *a, u1);
+        *v = vel;
+        *a = acc;
+        let (p, q) = nm.history(u1, vel, acc);
+        h[0] = p;
+        h[1] = q;
+        check[i & 3] += p;
     }
     (check[0] + check[1]) + (check[2] + check[3])
 }
