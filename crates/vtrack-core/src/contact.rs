@@ -10,7 +10,7 @@
 //! Work per step is proportional to the points that can touch: a rigorous bound on the
 //! rail-top height and the largest tread radius limits the evaluated points to a central range.
 
-use crate::rail::timoshenko_n_dn;
+use crate::rail::{timoshenko_coefficients, timoshenko_n_dn};
 use crate::tread::Tread;
 use crate::unevenness::RailTop;
 
@@ -132,8 +132,10 @@ pub struct ContactPatch {
     lo: usize,
     hi: usize,
     elem: Vec<usize>,
-    n: Vec<[f64; 4]>,
-    nx: Vec<[f64; 4]>,
+    /// Monomial coefficients in ξ of the element's shape functions and their x-derivatives
+    /// (`rail::timoshenko_coefficients`).
+    shape: [[f64; 4]; 4],
+    shape_dx: [[f64; 3]; 4],
     g: Vec<f64>,
     gdot: Vec<f64>,
     h: Vec<f64>,
@@ -153,6 +155,39 @@ pub struct ContactPatch {
     energy: f64,
     approach: f64,
     new_episode: bool,
+}
+
+/// One element's rail deflection w, velocity ẇ and slope ∂w/∂x as polynomials in ξ
+/// (coefficients of ξ^0..), with its first local DOF j in the block.
+#[derive(Clone, Copy)]
+struct ElementField {
+    e: usize,
+    j: usize,
+    w: [f64; 4],
+    wd: [f64; 4],
+    wx: [f64; 3],
+}
+
+impl Default for ElementField {
+    fn default() -> Self {
+        Self {
+            e: usize::MAX,
+            j: 0,
+            w: [0.0; 4],
+            wd: [0.0; 4],
+            wx: [0.0; 3],
+        }
+    }
+}
+
+/// Sums over the loaded points of one element of a × ξ^m, b × ξ^m, F × ξ^m and α × ξ^m: the
+/// element's force vector and tangent are these contracted with the shape polynomials.
+#[derive(Clone, Copy, Default)]
+struct Moments {
+    a: [f64; 8],
+    b: [f64; 8],
+    f: [f64; 4],
+    alpha: [f64; 4],
 }
 
 /// Per-iteration inputs: local displacements and velocities of the contact block.
@@ -191,8 +226,8 @@ impl ContactPatch {
             lo: 0,
             hi: 0,
             elem: vec![0; points],
-            n: vec![[0.0; 4]; points],
-            nx: vec![[0.0; 4]; points],
+            shape: [[0.0; 4]; 4],
+            shape_dx: [[0.0; 3]; 4],
             g: vec![0.0; points],
             gdot: vec![0.0; points],
             h: vec![0.0; points],
@@ -314,12 +349,8 @@ impl ContactPatch {
         for k in self.lo..self.hi {
             let x = x_wheel + self.s[k];
             let e = ((x * inv_le).floor().max(0.0) as usize).min(elements - 1);
-            let xi = x * inv_le - e as f64;
-            let (nn, dn) = timoshenko_n_dn(xi, element_length, inv_le, self.shear_parameter);
             self.elem[k] = e;
-            self.xi[k] = xi;
-            self.n[k] = nn;
-            self.nx[k] = dn;
+            self.xi[k] = x * inv_le - e as f64;
             e_first = e_first.min(e);
             e_last = e_last.max(e);
         }
@@ -328,6 +359,7 @@ impl ContactPatch {
         if self.hi <= self.lo {
             return;
         }
+        (self.shape, self.shape_dx) = timoshenko_coefficients(element_length, self.shear_parameter);
         match self.law.model {
             PatchLaw::Winkler | PatchLaw::SeedLiteral => {}
             PatchLaw::HertzTrajectory | PatchLaw::HertzLinearised => {
@@ -400,22 +432,51 @@ impl ContactPatch {
         self.approach
     }
 
+    /// The rail's w, ẇ and ∂w/∂x along element e of the block as polynomials in ξ (one
+    /// contraction per element instead of one per point).
     #[inline]
-    fn kinematics(&self, k: usize, st: &BlockState) -> (f64, f64, usize) {
-        let j = 2 * (self.elem[k] - self.e_first);
-        let zi = st.q.len() - 1;
-        let (nn, nx) = (&self.n[k], &self.nx[k]);
+    fn field(&self, e: usize, st: &BlockState) -> ElementField {
+        let j = 2 * (e - self.e_first);
         let q: &[f64; 4] = st.q[j..j + 4].try_into().unwrap();
         let qd: &[f64; 4] = st.qd[j..j + 4].try_into().unwrap();
-        let w = nn[0] * q[0] + nn[1] * q[1] + nn[2] * q[2] + nn[3] * q[3];
+        let (p, d) = (&self.shape, &self.shape_dx);
+        let mut f = ElementField {
+            e,
+            j,
+            ..Default::default()
+        };
+        for m in 0..4 {
+            f.w[m] = p[0][m] * q[0] + p[1][m] * q[1] + p[2][m] * q[2] + p[3][m] * q[3];
+            f.wd[m] = p[0][m] * qd[0] + p[1][m] * qd[1] + p[2][m] * qd[2] + p[3][m] * qd[3];
+        }
+        for m in 0..3 {
+            f.wx[m] = d[0][m] * q[0] + d[1][m] * q[1] + d[2][m] * q[2] + d[3][m] * q[3];
+        }
+        f
+    }
+
+    /// Penetration δ_k and its rate at point k of the element described by `f`.
+    #[inline]
+    fn kinematics(&self, k: usize, f: &ElementField, st: &BlockState) -> (f64, f64) {
+        let zi = st.q.len() - 1;
+        let x = self.xi[k];
+        let w = f.w[0] + x * (f.w[1] + x * (f.w[2] + x * f.w[3]));
         let delta = w - st.q[zi] + self.g[k];
         let mut rate = 0.0;
         if st.dynamic {
-            let wd = nn[0] * qd[0] + nn[1] * qd[1] + nn[2] * qd[2] + nn[3] * qd[3];
-            let wx = nx[0] * q[0] + nx[1] * q[1] + nx[2] * q[2] + nx[3] * q[3];
+            let wd = f.wd[0] + x * (f.wd[1] + x * (f.wd[2] + x * f.wd[3]));
+            let wx = f.wx[0] + x * (f.wx[1] + x * f.wx[2]);
             rate = wd + self.speed * wx - st.qd[zi] + self.gdot[k];
         }
-        (delta, rate, j)
+        (delta, rate)
+    }
+
+    /// The field of point k's element, recomputed only when the element changes.
+    #[inline]
+    fn field_at(&self, k: usize, f: &mut ElementField, st: &BlockState) {
+        if f.e != self.elem[k] {
+            *f = self.field(self.elem[k], st);
+        }
     }
 
     /// Evaluates the contact forces on the block DOFs (`f`, internal-force sign: +F N_i on the
@@ -437,8 +498,10 @@ impl ContactPatch {
         let mut in_contact = 0usize;
         if (damping && self.new_episode) || count_points {
             let mut vmax = 0.0f64;
+            let mut fld = ElementField::default();
             for k in self.lo..self.hi {
-                let (d, r, _) = self.kinematics(k, st);
+                self.field_at(k, &mut fld, st);
+                let (d, r) = self.kinematics(k, &fld, st);
                 if d > 0.0 {
                     in_contact += 1;
                     vmax = vmax.max(r);
@@ -503,9 +566,11 @@ impl ContactPatch {
         let mut fsol = 0.0;
         if shear_on {
             let mut f0_total = 0.0;
+            let mut fld = ElementField::default();
             for k in self.lo..self.hi {
                 // Kept for the scalar solve: the kinematics once per point, not per pass.
-                let (delta, rate, _) = self.kinematics(k, st);
+                self.field_at(k, &mut fld, st);
+                let (delta, rate) = self.kinematics(k, &fld, st);
                 self.delta0[k] = delta;
                 self.rate[k] = rate;
                 let d = 1.0 + cd * rate;
@@ -593,32 +658,77 @@ impl ContactPatch {
         let mut u1 = [0.0; RANK_ONE_MAX];
         let mut w1 = [0.0; RANK_ONE_MAX];
         let mut s_alpha = 0.0;
-        // Points are sorted along x, so those of one element are consecutive: accumulate the
-        // element's 5-DOF force and tangent locally and scatter once per element.
-        let mut cur = usize::MAX;
-        let mut fl = [0.0; 5];
-        let mut tl = [[0.0; 5]; 5];
-        let flush =
-            |j: usize, fl: &mut [f64; 5], tl: &mut [[f64; 5]; 5], f: &mut [f64], t: &mut [f64]| {
-                let idx = [
-                    offset + j,
-                    offset + j + 1,
-                    offset + j + 2,
-                    offset + j + 3,
-                    offset + zi,
-                ];
-                for r in 0..5 {
-                    f[idx[r]] += fl[r];
-                    let row = idx[r] * stride;
-                    for c in 0..5 {
-                        t[row + idx[c]] += tl[r][c];
+        // Points are sorted along x, so those of one element are consecutive: each point adds
+        // its scalars times powers of ξ, and the element's 5-DOF force and tangent follow
+        // from these moments once per element. With g = (N0..N3, −1) over the local DOFs
+        // (j..j+4, zi) and dF_k/dq = a_k g + b_k (Nx, 0):
+        //   f_r = Σ F_k g_r,  T_rc = Σ g_r (a_k g_c + b_k (Nx_c, 0)).
+        let (shape, shape_dx) = (self.shape, self.shape_dx);
+        let flush = |fld: &ElementField,
+                     mo: &Moments,
+                     f: &mut [f64],
+                     t: &mut [f64],
+                     u1: &mut [f64; RANK_ONE_MAX],
+                     w1: &mut [f64; RANK_ONE_MAX]| {
+            let j = fld.j;
+            let idx = [
+                offset + j,
+                offset + j + 1,
+                offset + j + 2,
+                offset + j + 3,
+                offset + zi,
+            ];
+            // h[c][m] = Σ_k ξ^m (a_k N_c + b_k Nx_c): the dv_c of a point, times ξ^m, summed.
+            let mut h = [[0.0; 4]; 4];
+            for c in 0..4 {
+                for m in 0..4 {
+                    let mut v = 0.0;
+                    for n in 0..4 {
+                        v += mo.a[m + n] * shape[c][n];
                     }
+                    for n in 0..3 {
+                        v += mo.b[m + n] * shape_dx[c][n];
+                    }
+                    h[c][m] = v;
                 }
-                *fl = [0.0; 5];
-                *tl = [[0.0; 5]; 5];
-            };
+            }
+            for r in 0..4 {
+                let pr = &shape[r];
+                let fr = pr[0] * mo.f[0] + pr[1] * mo.f[1] + pr[2] * mo.f[2] + pr[3] * mo.f[3];
+                f[idx[r]] += fr;
+                let row = idx[r] * stride;
+                for c in 0..4 {
+                    t[row + idx[c]] +=
+                        pr[0] * h[c][0] + pr[1] * h[c][1] + pr[2] * h[c][2] + pr[3] * h[c][3];
+                }
+                let an = pr[0] * mo.a[0] + pr[1] * mo.a[1] + pr[2] * mo.a[2] + pr[3] * mo.a[3];
+                t[row + idx[4]] -= an;
+            }
+            f[idx[4]] -= mo.f[0];
+            let row = idx[4] * stride;
+            for c in 0..4 {
+                t[row + idx[c]] -= h[c][0];
+            }
+            t[row + idx[4]] += mo.a[0];
+            if rank_one {
+                for r in 0..4 {
+                    let pr = &shape[r];
+                    u1[j + r] += pr[0] * mo.alpha[0]
+                        + pr[1] * mo.alpha[1]
+                        + pr[2] * mo.alpha[2]
+                        + pr[3] * mo.alpha[3];
+                    w1[j + r] += h[r][0];
+                }
+                u1[zi] -= mo.alpha[0];
+                w1[zi] -= mo.a[0];
+            }
+        };
+        let mut fld = ElementField::default();
+        let mut cur = ElementField::default();
+        let mut mo = Moments::default();
         for k in self.lo..self.hi {
-            let (delta, rate, j) = self.kinematics(k, st);
+            self.field_at(k, &mut fld, st);
+            let (delta, rate) = self.kinematics(k, &fld, st);
             let delta = if shear_on && fsol > 0.0 {
                 delta - self.shear_c[k] * fsol
             } else {
@@ -637,46 +747,39 @@ impl ContactPatch {
             max_delta = max_delta.max(delta.max(0.0));
             let (fe, dfe, pot) = elastic(k, delta, &self.radius_scale);
             energy += pot;
-            if j != cur {
-                if cur != usize::MAX {
-                    flush(cur, &mut fl, &mut tl, f, t);
+            if fld.e != cur.e {
+                if cur.e != usize::MAX {
+                    flush(&cur, &mo, f, t, &mut u1, &mut w1);
                 }
-                cur = j;
+                cur = fld;
+                mo = Moments::default();
             }
             let fk = fe * d;
             self.force[k] = fk;
             total += fk;
-            let nn = self.n[k];
-            let nx = self.nx[k];
-            // g = (N0..N3, −1) over local DOFs (j..j+4, zi); dF/dq = a g + b (Nx, 0).
             let a = dfe * d + fe * cd * st.rate_gain;
             let b = fe * cd * self.speed;
-            let gv = [nn[0], nn[1], nn[2], nn[3], -1.0];
-            let dv = [
-                a * nn[0] + b * nx[0],
-                a * nn[1] + b * nx[1],
-                a * nn[2] + b * nx[2],
-                a * nn[3] + b * nx[3],
-                -a,
-            ];
-            for r in 0..5 {
-                fl[r] += fk * gv[r];
-                for c in 0..5 {
-                    tl[r][c] += gv[r] * dv[c];
-                }
+            let x = self.xi[k];
+            let x2 = x * x;
+            let x4 = x2 * x2;
+            let pw = [1.0, x, x2, x2 * x, x4, x4 * x, x4 * x2, 0.0];
+            for m in 0..8 {
+                mo.a[m] += a * pw[m];
+                mo.b[m] += b * pw[m];
+            }
+            for m in 0..4 {
+                mo.f[m] += fk * pw[m];
             }
             if rank_one {
                 let alpha = dfe * d * self.shear_c[k];
                 s_alpha += alpha;
-                let loc = [j, j + 1, j + 2, j + 3, zi];
-                for r in 0..5 {
-                    u1[loc[r]] += alpha * gv[r];
-                    w1[loc[r]] += dv[r];
+                for m in 0..4 {
+                    mo.alpha[m] += alpha * pw[m];
                 }
             }
         }
-        if cur != usize::MAX {
-            flush(cur, &mut fl, &mut tl, f, t);
+        if cur.e != usize::MAX {
+            flush(&cur, &mo, f, t, &mut u1, &mut w1);
         }
         if rank_one && s_alpha > 0.0 {
             let g = 1.0 / (1.0 + s_alpha);
@@ -779,7 +882,8 @@ impl ContactPatch {
                 continue;
             }
             let j = 2 * (self.elem[k] - self.e_first);
-            let nx = &self.nx[k];
+            let le = self.element_length;
+            let (_, nx) = timoshenko_n_dn(self.xi[k], le, 1.0 / le, self.shear_parameter);
             let slope_rate: f64 = (0..4).map(|i| nx[i] * qd(j + i)).sum();
             let v_wheel = v - omega * self.h[k];
             let v_rail = -head_height * slope_rate;

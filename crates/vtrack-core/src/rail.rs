@@ -284,10 +284,50 @@ pub fn timoshenko_n_dn(xi: f64, l: f64, inv_l: f64, phi: f64) -> ([f64; 4], [f64
     (n, dn)
 }
 
+/// The same shape functions as polynomials in ξ: `n[i][m]` is the ξ^m coefficient of N_i and
+/// `dn[i][m]` that of ∂N_i/∂x (so that sums over many points of one element reduce to sums of
+/// powers of ξ, see `contact::ContactPatch::evaluate`).
+pub fn timoshenko_coefficients(l: f64, phi: f64) -> ([[f64; 4]; 4], [[f64; 3]; 4]) {
+    let q = 1.0 / (1.0 + phi);
+    let h = 0.5 * phi;
+    let n = [
+        [q * (1.0 + phi), -q * phi, -3.0 * q, 2.0 * q],
+        [0.0, q * l * (1.0 + h), -q * l * (2.0 + h), q * l],
+        [0.0, q * phi, 3.0 * q, -2.0 * q],
+        [0.0, -q * l * h, q * l * (h - 1.0), q * l],
+    ];
+    let mut dn = [[0.0; 3]; 4];
+    for i in 0..4 {
+        for m in 0..3 {
+            dn[i][m] = (m + 1) as f64 * n[i][m + 1] / l;
+        }
+    }
+    (n, dn)
+}
+
 #[cfg(test)]
 mod timoshenko_tests {
     use super::*;
     use crate::band::{BandLdlt, SymBand};
+
+    #[test]
+    fn shape_coefficients_reproduce_the_shape_functions() {
+        // The monomial form must give the same N and ∂N/∂x as the direct formulas (to
+        // rounding) for Hermite (φ = 0) and a shear-deformable element.
+        for phi in [0.0, 0.37, 5.0] {
+            let l = 0.085;
+            let (cn, cd) = timoshenko_coefficients(l, phi);
+            for xi in [0.0, 0.13, 0.5, 0.81, 1.0] {
+                let (n, dn) = timoshenko_n_dn(xi, l, 1.0 / l, phi);
+                for i in 0..4 {
+                    let v = cn[i][0] + xi * (cn[i][1] + xi * (cn[i][2] + xi * cn[i][3]));
+                    let d = cd[i][0] + xi * (cd[i][1] + xi * cd[i][2]);
+                    assert!((v - n[i]).abs() < 1e-15, "N{i}({xi}), phi {phi}");
+                    assert!((d - dn[i]).abs() < 1e-12 / l, "N{i}'({xi}), phi {phi}");
+                }
+            }
+        }
+    }
 
     /// Lowest natural frequency of a pinned–pinned span by inverse iteration on K x = ω² M x.
     fn fe_frequency(span: f64, ne: usize, timoshenko: Option<f64>) -> f64 {
