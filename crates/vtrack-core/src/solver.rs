@@ -162,37 +162,6 @@ enum Mode {
     Dynamic,
 }
 
-/// Newmark's velocity and acceleration of the accepted step, and the next step's history
-/// terms (p, q) interleaved as [`PairBand::slot`] lays them out, in one pass. Returns a sum of
-/// the p terms (finite exactly when the state is), kept in four partial sums so that it is no
-/// serial chain.
-#[inline]
-fn accept_state(
-    nm: &Newmark,
-    u: &[f64],
-    u_new: &[f64],
-    v: &mut [f64],
-    a: &mut [f64],
-    history: &mut [f64],
-) -> f64 {
-    let mut check = [0.0f64; 4];
-    let rows = u
-        .iter()
-        .zip(u_new)
-        .zip(v.iter_mut().zip(a.iter_mut()))
-        .zip(history.chunks_exact_mut(2));
-    for (i, (((&u0, &u1), (v, a)), h)) in rows.enumerate() {
-        let (vel, acc) = nm.update(u0, *v, *a, u1);
-        *v = vel;
-        *a = acc;
-        let (p, q) = nm.history(u1, vel, acc);
-        h[0] = p;
-        h[1] = q;
-        check[i & 3] += p;
-    }
-    (check[0] + check[1]) + (check[2] + check[3])
-}
-
 impl Simulation {
     /// Takes a built model and finds its static equilibrium (MODEL.md §0).
     pub fn from_model(model: Model, settings: SolverSettings) -> Result<Self, RunError> {
@@ -857,9 +826,9 @@ impl Simulation {
                 ));
             }
         }
-        // Accept: velocities, accelerations and the next step's history in one pass.
-        let check = accept_state(
-            &self.nm,
+        // Velocities, accelerations and the next step's history (p, q) as `PairBand::slot`
+        // lays them out, in one pass.
+        let check = self.nm.accept(
             &self.u[..n],
             &self.u_new[..n],
             &mut self.v[..n],
