@@ -48,6 +48,15 @@ fn main() {
     let product = common::median_time(20_001, || {
         mc.mul_add_into(std::hint::black_box(&xz), &sim.model.load, &mut y)
     });
+    // The product and the solve as two passes, and fused in one (`BandLdlt::solve_product`).
+    let fac = sim.factor();
+    let two_passes = common::median_time(20_001, || {
+        mc.mul_add_into(std::hint::black_box(&xz), &sim.model.load, &mut y);
+        fac.solve_in_place(&mut y);
+    });
+    let fused = common::median_time(20_001, || {
+        fac.solve_product(&mc, std::hint::black_box(&xz), &sim.model.load, &mut y)
+    });
 
     let s = &out.summary;
     let st = sim.stats();
@@ -82,6 +91,11 @@ fn main() {
         "  right-hand side f + M p + C q      {:.2} us ({} stored pairs)",
         product * 1e6,
         mc.stored()
+    );
+    println!(
+        "  product + solve: two passes, fused {:.2} us, {:.2} us",
+        two_passes * 1e6,
+        fused * 1e6
     );
     println!(
         "  Newton iterations per step         {:.3} (max {})",

@@ -355,34 +355,47 @@ impl PairBand {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn pair_mul_avx2<const W: usize>(p: &PairBand, xz: &[f64], f: &[f64], y: &mut [f64]) {
-    use std::arch::x86_64::*;
     debug_assert!(p.width == W && p.cols.len() == p.n * W && xz.len() >= 2 * p.n);
-    let base = xz.as_ptr();
-    let cols = p.cols.as_ptr();
-    let pairs = p.pairs.as_ptr() as *const f64;
     for i in 0..p.n {
         // SAFETY: the caller's guarantees above bound every access.
         unsafe {
-            let c = cols.add(i * W);
-            let a = pairs.add(2 * i * W);
-            let mut acc = [_mm256_setzero_pd(); 6];
-            for k in 0..W / 2 {
-                let lo = _mm_loadu_pd(base.add(*c.add(2 * k) as usize));
-                let v = _mm256_insertf128_pd(
-                    _mm256_castpd128_pd256(lo),
-                    _mm_loadu_pd(base.add(*c.add(2 * k + 1) as usize)),
-                    1,
-                );
-                acc[k % 6] = _mm256_fmadd_pd(_mm256_loadu_pd(a.add(4 * k)), v, acc[k % 6]);
-            }
-            let mut s = acc[0];
-            for r in acc.iter().take((W / 2).min(6)).skip(1) {
-                s = _mm256_add_pd(s, *r);
-            }
-            let h = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
-            let h = _mm_add_sd(h, _mm_unpackhi_pd(h, h));
-            *y.get_unchecked_mut(i) = f.get_unchecked(i) + _mm_cvtsd_f64(h);
+            *y.get_unchecked_mut(i) = pair_row_avx2::<W>(p, xz, i, *f.get_unchecked(i));
         }
+    }
+}
+
+/// f_i + row i of the pair product (the row of [`pair_mul_avx2`], also used by the fused
+/// [`BandLdlt::solve_product`]).
+///
+/// # Safety
+/// As [`pair_mul_avx2`], and i < n.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn pair_row_avx2<const W: usize>(p: &PairBand, xz: &[f64], i: usize, fi: f64) -> f64 {
+    use std::arch::x86_64::*;
+    let base = xz.as_ptr();
+    // SAFETY: the caller's guarantees bound every access.
+    unsafe {
+        let c = p.cols.as_ptr().add(i * W);
+        let a = (p.pairs.as_ptr() as *const f64).add(2 * i * W);
+        let mut acc = [_mm256_setzero_pd(); 6];
+        for k in 0..W / 2 {
+            let lo = _mm_loadu_pd(base.add(*c.add(2 * k) as usize));
+            let v = _mm256_insertf128_pd(
+                _mm256_castpd128_pd256(lo),
+                _mm_loadu_pd(base.add(*c.add(2 * k + 1) as usize)),
+                1,
+            );
+            acc[k % 6] = _mm256_fmadd_pd(_mm256_loadu_pd(a.add(4 * k)), v, acc[k % 6]);
+        }
+        let mut s = acc[0];
+        for r in acc.iter().take((W / 2).min(6)).skip(1) {
+            s = _mm256_add_pd(s, *r);
+        }
+        let h = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
+        let h = _mm_add_sd(h, _mm_unpackhi_pd(h, h));
+        fi + _mm_cvtsd_f64(h)
     }
 }
 
@@ -499,6 +512,104 @@ impl BandLdlt {
         self.solve_with::<false>(x)
     }
 
+    /// y = A⁻¹ (f + P xz) for a pair band P (`PairBand::mul_add_into`) — the right-hand side
+    /// of a time step and its solve in one pass: each row of the product is made inside the
+    /// forward sweep, where it overlaps the sweep's latency-bound recurrence instead of
+    /// taking a pass of its own. The same operations as the product followed by
+    /// [`BandLdlt::solve_in_place`], so the same bits.
+    pub fn solve_product(&self, p: &PairBand, xz: &[f64], f: &[f64], y: &mut [f64]) {
+        let n = self.n;
+        assert!(p.n == n && xz.len() >= p.input_len() && f.len() >= n && y.len() >= n);
+        #[cfg(target_arch = "x86_64")]
+        if (1..=10).contains(&self.b)
+            && matches!(p.width, 2 | 4 | 6 | 8 | 10 | 12)
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+        {
+            assert!(p.cols.len() == n * p.width && p.pairs.len() == n * p.width);
+            // SAFETY: the CPU supports the features; the lengths are asserted above and every
+            // stored slot is 2j, j < n (`PairBand::refill`).
+            unsafe { self.solve_product_avx2(p, xz, f, y) };
+            return;
+        }
+        p.mul_add_into(xz, f, y);
+        self.solve_in_place(y);
+    }
+
+    /// # Safety
+    /// AVX2 and FMA; the conditions checked in [`BandLdlt::solve_product`].
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn solve_product_avx2(&self, p: &PairBand, xz: &[f64], f: &[f64], y: &mut [f64]) {
+        macro_rules! by_band {
+            ($w:literal) => {
+                // SAFETY: the caller's guarantees.
+                unsafe {
+                    match self.b {
+                        1 => self.solve_product_fused::<$w, 1>(p, xz, f, y),
+                        2 => self.solve_product_fused::<$w, 2>(p, xz, f, y),
+                        3 => self.solve_product_fused::<$w, 3>(p, xz, f, y),
+                        4 => self.solve_product_fused::<$w, 4>(p, xz, f, y),
+                        5 => self.solve_product_fused::<$w, 5>(p, xz, f, y),
+                        6 => self.solve_product_fused::<$w, 6>(p, xz, f, y),
+                        7 => self.solve_product_fused::<$w, 7>(p, xz, f, y),
+                        8 => self.solve_product_fused::<$w, 8>(p, xz, f, y),
+                        9 => self.solve_product_fused::<$w, 9>(p, xz, f, y),
+                        _ => self.solve_product_fused::<$w, 10>(p, xz, f, y),
+                    }
+                }
+            };
+        }
+        match p.width {
+            2 => by_band!(2),
+            4 => by_band!(4),
+            6 => by_band!(6),
+            8 => by_band!(8),
+            10 => by_band!(10),
+            _ => by_band!(12),
+        }
+    }
+
+    /// One (row width, half-bandwidth) instance of [`BandLdlt::solve_product`], compiled on
+    /// its own so that each keeps its window in registers.
+    ///
+    /// # Safety
+    /// As [`BandLdlt::solve_product_avx2`], with `p.width == W` and `self.b == B`.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline(never)]
+    unsafe fn solve_product_fused<const W: usize, const B: usize>(
+        &self,
+        p: &PairBand,
+        xz: &[f64],
+        f: &[f64],
+        y: &mut [f64],
+    ) {
+        // Rows of the product are made LOOKAHEAD rows ahead of the sweep: a row's product (a
+        // reduction, ~20 cycles) then never delays the chain, and the processor's reorder
+        // window need not span it.
+        const LOOKAHEAD: usize = 8;
+        let n = self.n;
+        // SAFETY: i < n, and the caller's guarantees.
+        let row = |i: usize| unsafe { pair_row_avx2::<W>(p, xz, i, *f.get_unchecked(i)) };
+        let mut ring = [0.0f64; LOOKAHEAD];
+        for (i, r) in ring.iter_mut().enumerate().take(n) {
+            *r = row(i);
+        }
+        self.forward_window::<B, true, _>(
+            |i, _| {
+                let slot = i % LOOKAHEAD;
+                let r = ring[slot];
+                if i + LOOKAHEAD < n {
+                    ring[slot] = row(i + LOOKAHEAD);
+                }
+                r
+            },
+            y,
+        );
+        self.backward_window::<B, true>(y);
+    }
+
     /// [`BandLdlt::solve_in_place`] with fused multiply–adds.
     ///
     /// # Safety
@@ -564,13 +675,26 @@ impl BandLdlt {
     /// is fused into the backward pass.
     #[inline(always)]
     fn solve_window<const B: usize, const FMA: bool>(&self, x: &mut [f64]) {
+        self.forward_window::<B, FMA, _>(|_, xi| xi, x);
+        self.backward_window::<B, FMA>(x);
+    }
+
+    /// Forward L z = r of [`BandLdlt::solve_window`], with r_i = `rhs(i, x_i)`: the right-hand
+    /// side can be made row by row inside the sweep, where its work (independent of the
+    /// recurrence) fills the latency of the chain.
+    #[inline(always)]
+    fn forward_window<const B: usize, const FMA: bool, R: FnMut(usize, f64) -> f64>(
+        &self,
+        mut rhs: R,
+        x: &mut [f64],
+    ) {
         let n = self.n;
         let x = &mut x[..n];
-        // Forward L z = r; win[m] = z_{i−B+m}.
+        // win[m] = z_{i−B+m}.
         let mut win = [0.0f64; B];
-        for (xi, row) in x.iter_mut().zip(self.fwd.chunks_exact(B)) {
+        for (i, (xi, row)) in x.iter_mut().zip(self.fwd.chunks_exact(B)).enumerate() {
             let row: &[f64; B] = row.try_into().unwrap();
-            let mut t = *xi;
+            let mut t = rhs(i, *xi);
             for m in 0..B {
                 t = madd::<FMA>(-row[m], win[m], t);
             }
@@ -579,7 +703,14 @@ impl BandLdlt {
             win = std::array::from_fn(|m| if m + 1 < B { win[m + 1] } else { t });
             *xi = t;
         }
-        // Backward Lᵀ x = D⁻¹ z; win[m] = x_{i+1+m}.
+    }
+
+    /// Backward Lᵀ x = D⁻¹ z of [`BandLdlt::solve_window`].
+    #[inline(always)]
+    fn backward_window<const B: usize, const FMA: bool>(&self, x: &mut [f64]) {
+        let n = self.n;
+        let x = &mut x[..n];
+        // win[m] = x_{i+1+m}.
         let mut win = [0.0f64; B];
         let rows = x.iter_mut().zip(self.bwd.chunks_exact(B)).zip(&self.d_inv);
         for ((xi, row), d) in rows.rev() {
@@ -768,6 +899,35 @@ mod tests {
                     (y[i] - y2[i]).abs() < 1e-12 * (1.0 + y2[i].abs()),
                     "b {b} row {i}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn fused_product_and_solve_give_the_bits_of_the_two_passes() {
+        // `solve_product` makes each row of the pair product inside the forward sweep; it must
+        // give exactly the product followed by the solve, for every fused width and band
+        // (and the unfused fallback beyond them), on matrices shorter and longer than the band.
+        for b in [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 14] {
+            for n in [2, b + 1, 61] {
+                let a = sample(n, b);
+                let fac = BandLdlt::factor(&a).unwrap();
+                let mut c = sample(n, b);
+                c.add(0, b.min(n - 1), 0.25);
+                let p = PairBand::new(&a, &c);
+                let mut xz = vec![0.0; p.input_len()];
+                for j in 0..n {
+                    xz[p.slot(j)] = (j as f64 * 0.9).sin();
+                    xz[p.slot(j) + 1] = (j as f64 * 0.4).cos();
+                }
+                let f: Vec<f64> = (0..n).map(|i| 0.1 - i as f64 * 0.01).collect();
+                let (mut y, mut y2) = (vec![0.0; n], vec![0.0; n]);
+                fac.solve_product(&p, &xz, &f, &mut y);
+                p.mul_add_into(&xz, &f, &mut y2);
+                fac.solve_in_place(&mut y2);
+                for i in 0..n {
+                    assert_eq!(y[i].to_bits(), y2[i].to_bits(), "b {b} n {n} row {i}");
+                }
             }
         }
     }

@@ -776,9 +776,8 @@ impl Simulation {
     fn advance_body(&mut self) -> Result<(), RunError> {
         let t1 = self.time + self.nm.dt;
         let n = self.model.n;
-        self.mc
-            .mul_add_into(&self.history, &self.ext_load, &mut self.y);
-        self.fac.solve_in_place(&mut self.y);
+        self.fac
+            .solve_product(&self.mc, &self.history, &self.ext_load, &mut self.y);
 
         let mut safety = 5e-5 + 5.0 * self.nm.dt;
         for c in 0..self.contacts.len() {
