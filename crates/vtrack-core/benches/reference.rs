@@ -106,7 +106,11 @@ fn main() {
         "  refactorisations                   {}",
         st.refactorisations
     );
-    println!("  cached A^-1 columns computed       {}", st.column_solves);
+    println!(
+        "  cached A^-1 columns computed       {} (the recovery walks {:.0} of their {n} rows on average)",
+        st.column_solves,
+        st.column_rows as f64 / st.column_solves.max(1) as f64
+    );
     println!(
         "  peak contact force                 {:.2} kN, {} contact losses",
         s.peak_contact_force_n / 1e3,

@@ -82,6 +82,8 @@ pub struct SolverStats {
     pub max_newton_iterations: usize,
     pub refactorisations: usize,
     pub column_solves: usize,
+    /// Rows of those columns that the recovery walks (see `flexibility::NEGLIGIBLE`), summed.
+    pub column_rows: usize,
     pub active_set_passes: usize,
     /// Steps accepted with an update below 1000× the tolerance after the last iteration
     /// (Newton cycling between contact-point sets; the force error is below ~0.1 N).
@@ -259,6 +261,7 @@ impl Simulation {
     pub fn stats(&self) -> SolverStats {
         let mut s = self.stats;
         s.column_solves = self.cache.solves;
+        s.column_rows = self.cache.rows;
         s
     }
 
@@ -593,8 +596,8 @@ impl Simulation {
         for (i, &d) in self.s_dofs.iter().enumerate() {
             let f = self.fs[i];
             if f != 0.0 {
-                let col = self.cache.col(d);
-                for (u, c) in self.u_new.iter_mut().zip(col) {
+                let (lo, col) = self.cache.col_support(d);
+                for (u, c) in self.u_new[lo..].iter_mut().zip(col) {
                     *u -= f * c;
                 }
             }
