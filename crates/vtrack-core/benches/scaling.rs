@@ -29,9 +29,13 @@ struct Row {
     newton: f64,
 }
 
-fn measure(label: &str, mut cfg: Config, steps: usize, yard: &mut Yardstick) -> Row {
-    cfg.simulation.time_step = 1e-6;
-    cfg.simulation.duration = steps as f64 * 1e-6;
+fn measure(label: &str, cfg: Config, steps: usize, yard: &mut Yardstick) -> Row {
+    measure_at(label, cfg, steps, 1e-6, yard)
+}
+
+fn measure_at(label: &str, mut cfg: Config, steps: usize, dt: f64, yard: &mut Yardstick) -> Row {
+    cfg.simulation.time_step = dt;
+    cfg.simulation.duration = steps as f64 * dt;
     let valid = cfg.validate().unwrap_or_else(|e| panic!("{label}: {e}"));
     let t0 = Instant::now();
     let mut sim = Simulation::new(&valid).expect("static equilibrium");
@@ -168,6 +172,28 @@ fn main() {
     }
     let work: Vec<f64> = nps.iter().map(|&n| n as f64).collect();
     print_group("contact points (reference otherwise)", "NP", &rows, &work);
+
+    // Long tracks at a sweep's time step: at Δt = 1e-5 s a flexibility column reaches further
+    // along the track than at 1e-6 s, and the factor and the columns outgrow the cache.
+    let mut rows = vec![];
+    for bays in [160, 320, 580] {
+        let mut c = presets::zygiene2015();
+        c.track.bays = bays;
+        rows.push(measure_at(
+            &format!("{bays} bays, dt 1e-5 s"),
+            c,
+            steps / 2,
+            1e-5,
+            &mut yard,
+        ));
+    }
+    let work: Vec<f64> = rows.iter().map(|r| r.dofs as f64).collect();
+    print_group(
+        "long tracks (dt = 1e-5 s, half the steps)",
+        "DOFs",
+        &rows,
+        &work,
+    );
 
     // Model families (no common work measure: the ratios side by side).
     let mut rows = vec![];
