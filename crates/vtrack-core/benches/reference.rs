@@ -57,6 +57,20 @@ fn main() {
     let fused = common::median_time(20_001, || {
         fac.solve_product(&mc, std::hint::black_box(&xz), &sim.model.load, &mut y)
     });
+    // Four right-hand sides (cases in lockstep on one factor): four solves against one sweep
+    // with a lane per case.
+    let mut x4: Vec<f64> = (0..4 * n).map(|i| (i as f64 * 0.01).cos()).collect();
+    let mut lanes: Vec<Vec<f64>> = (0..4)
+        .map(|c| (0..n).map(|i| x4[4 * i + c]).collect())
+        .collect();
+    let four_solves = common::median_time(20_001, || {
+        for lane in lanes.iter_mut() {
+            fac.solve_in_place(std::hint::black_box(lane));
+        }
+    });
+    let one_sweep = common::median_time(20_001, || {
+        fac.solve_in_place_4(std::hint::black_box(&mut x4))
+    });
 
     let s = &out.summary;
     let st = sim.stats();
@@ -96,6 +110,11 @@ fn main() {
         "  product + solve: two passes, fused {:.2} us, {:.2} us",
         two_passes * 1e6,
         fused * 1e6
+    );
+    println!(
+        "  four right-hand sides: four solves {:.2} us, one 4-wide sweep {:.2} us",
+        four_solves * 1e6,
+        one_sweep * 1e6
     );
     println!(
         "  Newton iterations per step         {:.3} (max {})",

@@ -610,6 +610,98 @@ impl BandLdlt {
         self.backward_window::<B, true>(y);
     }
 
+    /// Solves four systems A x_c = r_c with the one factor, `x4` interleaved (`x4[4i + c]` is
+    /// row i of system c): the 4-wide registers carry the four recurrences side by side, so
+    /// the latency of the sweeps is paid once for four right-hand sides — the kernel for cases
+    /// that share a track and a time step, stepped in lockstep. Each lane performs the
+    /// operations of [`BandLdlt::solve_in_place`] in its order: the same bits per system.
+    pub fn solve_in_place_4(&self, x4: &mut [f64]) {
+        let n = self.n;
+        assert!(x4.len() >= 4 * n);
+        #[cfg(target_arch = "x86_64")]
+        if (1..=10).contains(&self.b)
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU supports the features; the length is asserted above.
+            unsafe { self.solve4_avx2(x4) };
+            return;
+        }
+        // Elsewhere one system at a time (this allocates: not for a time loop).
+        let mut lane = vec![0.0; n];
+        for c in 0..4 {
+            for i in 0..n {
+                lane[i] = x4[4 * i + c];
+            }
+            self.solve_in_place(&mut lane);
+            for i in 0..n {
+                x4[4 * i + c] = lane[i];
+            }
+        }
+    }
+
+    /// # Safety
+    /// AVX2 and FMA, 1 ≤ b ≤ 10, `x4.len() >= 4n`.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn solve4_avx2(&self, x4: &mut [f64]) {
+        // SAFETY: the caller's guarantees.
+        unsafe {
+            match self.b {
+                1 => self.solve4_window::<1>(x4),
+                2 => self.solve4_window::<2>(x4),
+                3 => self.solve4_window::<3>(x4),
+                4 => self.solve4_window::<4>(x4),
+                5 => self.solve4_window::<5>(x4),
+                6 => self.solve4_window::<6>(x4),
+                7 => self.solve4_window::<7>(x4),
+                8 => self.solve4_window::<8>(x4),
+                9 => self.solve4_window::<9>(x4),
+                _ => self.solve4_window::<10>(x4),
+            }
+        }
+    }
+
+    /// [`BandLdlt::solve_window`] with a 4-wide register per unknown (one lane per system).
+    ///
+    /// # Safety
+    /// AVX2 and FMA, `self.b == B`, `x4.len() >= 4n`.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline(never)]
+    unsafe fn solve4_window<const B: usize>(&self, x4: &mut [f64]) {
+        use std::arch::x86_64::*;
+        let n = self.n;
+        let p = x4.as_mut_ptr();
+        // fnmadd(l, w, t) = t − l·w rounded once: the lane-wise fma(−l, w, t) of `madd`.
+        assert!(self.fwd.len() >= n * B && self.bwd.len() >= n * B && self.d_inv.len() >= n);
+        let mut win = [_mm256_setzero_pd(); B];
+        for i in 0..n {
+            let row: &[f64; B] = self.fwd[i * B..i * B + B].try_into().unwrap();
+            // SAFETY: i < n and x4 holds 4n values.
+            let mut t = unsafe { _mm256_loadu_pd(p.add(4 * i)) };
+            for m in 0..B {
+                t = _mm256_fnmadd_pd(_mm256_set1_pd(row[m]), win[m], t);
+            }
+            win = std::array::from_fn(|m| if m + 1 < B { win[m + 1] } else { t });
+            // SAFETY: as above.
+            unsafe { _mm256_storeu_pd(p.add(4 * i), t) };
+        }
+        let mut win = [_mm256_setzero_pd(); B];
+        for i in (0..n).rev() {
+            let row: &[f64; B] = self.bwd[i * B..i * B + B].try_into().unwrap();
+            let d = _mm256_set1_pd(self.d_inv[i]);
+            // SAFETY: as above.
+            let mut t = _mm256_mul_pd(unsafe { _mm256_loadu_pd(p.add(4 * i)) }, d);
+            for m in (0..B).rev() {
+                t = _mm256_fnmadd_pd(_mm256_set1_pd(row[m]), win[m], t);
+            }
+            win = std::array::from_fn(|m| if m == 0 { t } else { win[m - 1] });
+            // SAFETY: as above.
+            unsafe { _mm256_storeu_pd(p.add(4 * i), t) };
+        }
+    }
+
     /// [`BandLdlt::solve_in_place`] with fused multiply–adds.
     ///
     /// # Safety
@@ -927,6 +1019,43 @@ mod tests {
                 fac.solve_in_place(&mut y2);
                 for i in 0..n {
                     assert_eq!(y[i].to_bits(), y2[i].to_bits(), "b {b} n {n} row {i}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn four_systems_in_one_sweep_give_the_bits_of_four_solves() {
+        // Each lane of the 4-wide sweep must reproduce `solve_in_place` of its own right-hand
+        // side exactly, for every register-window band and beyond (the one-at-a-time path).
+        for b in [1, 2, 3, 5, 7, 8, 10, 11, 20] {
+            for n in [1, b + 2, 57] {
+                let a = sample(n, b);
+                let fac = BandLdlt::factor(&a).unwrap();
+                let rhs: Vec<Vec<f64>> = (0..4)
+                    .map(|c| {
+                        (0..n)
+                            .map(|i| ((i * 7 + c * 3) as f64 * 0.37).sin())
+                            .collect()
+                    })
+                    .collect();
+                let mut x4 = vec![0.0; 4 * n];
+                for (c, r) in rhs.iter().enumerate() {
+                    for i in 0..n {
+                        x4[4 * i + c] = r[i];
+                    }
+                }
+                fac.solve_in_place_4(&mut x4);
+                for (c, r) in rhs.iter().enumerate() {
+                    let mut x = r.clone();
+                    fac.solve_in_place(&mut x);
+                    for i in 0..n {
+                        assert_eq!(
+                            x4[4 * i + c].to_bits(),
+                            x[i].to_bits(),
+                            "b {b} n {n} lane {c} row {i}"
+                        );
+                    }
                 }
             }
         }
