@@ -156,12 +156,48 @@ pub struct Simulation {
     wheel_forces: Vec<f64>,
     last_iterations: usize,
     stats: SolverStats,
+    /// Monomial coefficients of the rail element's shape functions (for `reach_at`).
+    shape: [[f64; 4]; 4],
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Mode {
     Static,
     Dynamic,
+}
+
+/// Maximum over ξ ∈ [0, 1] of the element deflection Σ_i q_i N_i(ξ), N_i given by their
+/// monomial coefficients (`rail::timoshenko_coefficients`): the end values and the stationary
+/// points of the cubic inside the element.
+#[inline(always)]
+fn cubic_max(shape: &[[f64; 4]; 4], q: &[f64; 4]) -> f64 {
+    let w: [f64; 4] = std::array::from_fn(|k| {
+        shape[0][k] * q[0] + shape[1][k] * q[1] + shape[2][k] * q[2] + shape[3][k] * q[3]
+    });
+    let at = |x: f64| w[0] + x * (w[1] + x * (w[2] + x * w[3]));
+    let mut best = at(0.0).max(at(1.0));
+    // w'(ξ) = w1 + 2 w2 ξ + 3 w3 ξ²: its real roots, by the cancellation-free form.
+    let (a, b, c) = (3.0 * w[3], 2.0 * w[2], w[1]);
+    let mut check = |x: f64| {
+        if x > 0.0 && x < 1.0 {
+            best = best.max(at(x));
+        }
+    };
+    if a == 0.0 {
+        if b != 0.0 {
+            check(-c / b);
+        }
+    } else {
+        let disc = b * b - 4.0 * a * c;
+        if disc >= 0.0 {
+            let r = -0.5 * (b + b.signum() * disc.sqrt());
+            check(r / a);
+            if r != 0.0 {
+                check(c / r);
+            }
+        }
+    }
+    best
 }
 
 impl Simulation {
@@ -244,6 +280,11 @@ impl Simulation {
             wheel_forces: vec![0.0; n_wheels],
             last_iterations: 0,
             stats: SolverStats::default(),
+            shape: crate::rail::timoshenko_coefficients(
+                model.element_length,
+                model.shear_parameter,
+            )
+            .0,
             model,
         };
         sim.solve_static()?;
@@ -864,7 +905,9 @@ impl Simulation {
         Ok(())
     }
 
-    /// Upper bound of the elastic rail deflection over the contact window at time t, minus z1.
+    /// Largest elastic rail deflection over the elements under the contact window at time t,
+    /// minus z1: the maximum of each element's deflection polynomial (the model's own
+    /// interpolation, so the bound is exact for the elements and rigorous for the window).
     #[inline(always)]
     fn reach_at(&self, c: usize, t: f64, u: &[f64]) -> f64 {
         let m = &self.model;
@@ -874,13 +917,17 @@ impl Simulation {
         let le = m.element_length;
         let n0 = (((x - half) / le).floor().max(0.0) as usize).min(m.rail_nodes() - 1);
         let n1 = (((x + half) / le).ceil().max(0.0) as usize).min(m.rail_nodes() - 1);
-        let mut wmax = f64::NEG_INFINITY;
-        let mut smax = 0.0f64;
-        for i in n0..=n1 {
-            wmax = wmax.max(u[m.rail_w[i]]);
-            smax = smax.max(u[m.rail_theta[i]].abs());
+        let mut wmax = u[m.rail_w[n0]];
+        for e in n0..n1 {
+            let q = [
+                u[m.rail_w[e]],
+                u[m.rail_theta[e]],
+                u[m.rail_w[e + 1]],
+                u[m.rail_theta[e + 1]],
+            ];
+            wmax = wmax.max(cubic_max(&self.shape, &q));
         }
-        wmax + 8.0 / 27.0 * le * smax - u[m.wheels[c].dof]
+        wmax - u[m.wheels[c].dof]
     }
 
     #[inline(always)]
@@ -1004,5 +1051,38 @@ impl Simulation {
         }
         let contact: f64 = self.contacts.iter().map(|c| c.potential_energy()).sum();
         kinetic + elastic_linear - work_load + links + contact
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cubic_max;
+    use crate::rail::{timoshenko_coefficients, timoshenko_n_dn};
+
+    #[test]
+    fn element_maximum_of_the_deflection_is_that_of_a_fine_sampling() {
+        // The candidate points of the contact rest on this bound: it must never be below the
+        // deflection anywhere in the element, and it is attained (so it is the tightest). A
+        // sampling of 20 001 points comes within (1e-4)² × |w''| / 8 of the true maximum.
+        for (l, phi) in [(0.0857, 0.0), (0.5435, 0.0), (0.0857, 0.4)] {
+            let (shape, _) = timoshenko_coefficients(l, phi);
+            for k in 0..200 {
+                let f = |s: f64| ((k as f64 + 1.0) * s).sin();
+                let q = [f(0.7) * 1e-3, f(1.9) * 1e-2, f(2.3) * 1e-3, f(3.1) * 1e-2];
+                let exact = cubic_max(&shape, &q);
+                let mut sampled = f64::NEG_INFINITY;
+                for j in 0..=20_000 {
+                    let (n, _) = timoshenko_n_dn(j as f64 / 20_000.0, l, 1.0 / l, phi);
+                    sampled = sampled.max(n[0] * q[0] + n[1] * q[1] + n[2] * q[2] + n[3] * q[3]);
+                }
+                // Both sides are sums of terms up to ~5e-3 m evaluated in another order:
+                // rounding of a few 1e-18 m (the contact's margin is 5e-5 m).
+                assert!(
+                    exact >= sampled - 1e-16,
+                    "case {k}: {exact:e} < {sampled:e}"
+                );
+                assert!(exact - sampled < 1e-9, "case {k}: {exact:e} vs {sampled:e}");
+            }
+        }
     }
 }
