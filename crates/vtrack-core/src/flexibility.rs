@@ -132,13 +132,8 @@ mod tests {
     use super::*;
     use crate::band::SymBand;
 
-    #[test]
-    fn a_column_keeps_the_rows_where_it_is_not_negligible() {
-        // Tridiagonal (−1, 4, −1): away from the ends A⁻¹ decays as r^|i−d| with
-        // r = 2 − √3 = 0.2679 (the root below 1 of r² − 4r + 1 = 0). r^k > 1e-20 for
-        // k < 20 ln 10 / −ln r = 34.97, so the support is d ± 34: 69 rows of 2000, and the
-        // rows left out are below the cut.
-        let n = 2000;
+    /// The factor of the tridiagonal (−1, 4, −1) of order n.
+    fn tridiagonal(n: usize) -> BandLdlt {
         let mut a = SymBand::zeros(n, 1);
         for i in 0..n {
             a.add(i, i, 4.0);
@@ -146,7 +141,17 @@ mod tests {
                 a.add(i, i + 1, -1.0);
             }
         }
-        let fac = BandLdlt::factor(&a).unwrap();
+        BandLdlt::factor(&a).unwrap()
+    }
+
+    #[test]
+    fn a_column_keeps_the_rows_where_it_is_not_negligible() {
+        // Tridiagonal (−1, 4, −1): away from the ends A⁻¹ decays as r^|i−d| with
+        // r = 2 − √3 = 0.2679 (the root below 1 of r² − 4r + 1 = 0). r^k > 1e-20 for
+        // k < 20 ln 10 / −ln r = 34.97, so the support is d ± 34: 69 rows of 2000, and the
+        // rows left out are below the cut.
+        let n = 2000;
+        let fac = tridiagonal(n);
         let mut cache = ColumnCache::new(n, 2);
         let in_use = vec![NONE; n];
         let d = 1000;
@@ -167,14 +172,7 @@ mod tests {
     #[test]
     fn a_coupled_set_larger_than_the_cache_grows_it_and_keeps_every_column() {
         let n = 6;
-        let mut a = SymBand::zeros(n, 1);
-        for i in 0..n {
-            a.add(i, i, 4.0);
-            if i + 1 < n {
-                a.add(i, i + 1, -1.0);
-            }
-        }
-        let fac = BandLdlt::factor(&a).unwrap();
+        let fac = tridiagonal(n);
         let mut cache = ColumnCache::new(n, 2);
         let mut in_use = vec![NONE; n];
         for (k, d) in [0usize, 2, 3, 5].into_iter().enumerate() {
