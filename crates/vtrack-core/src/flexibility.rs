@@ -98,11 +98,11 @@ impl ColumnCache {
         col[dof] = 1.0;
         fac.solve_in_place(col);
         let cut = NEGLIGIBLE * col.iter().fold(0.0f64, |m, c| m.max(c.abs()));
-        let lo = col.iter().position(|c| c.abs() > cut).unwrap_or(0);
-        let hi = col
-            .iter()
-            .rposition(|c| c.abs() > cut)
-            .map_or(lo, |r| r + 1);
+        // A non-finite entry counts as significant, so that it reaches the state and the
+        // step's divergence check.
+        let significant = |c: &f64| c.abs() > cut || !c.is_finite();
+        let lo = col.iter().position(significant).unwrap_or(0);
+        let hi = col.iter().rposition(significant).map_or(lo, |r| r + 1);
         self.range[slot] = (lo as u32, hi as u32);
         self.solves += 1;
         self.rows += hi - lo;
