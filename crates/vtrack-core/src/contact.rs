@@ -10,7 +10,7 @@
 //! Work per step is proportional to the points that can touch: a rigorous bound on the
 //! rail-top height and the largest tread radius limits the evaluated points to a central range.
 
-use crate::rail::{timoshenko_coefficients, timoshenko_n_dn};
+use crate::rail::{element_polynomial, timoshenko_coefficients, timoshenko_n_dn};
 use crate::tread::Tread;
 use crate::unevenness::RailTop;
 
@@ -439,20 +439,13 @@ impl ContactPatch {
         let j = 2 * (e - self.e_first);
         let q: &[f64; 4] = st.q[j..j + 4].try_into().unwrap();
         let qd: &[f64; 4] = st.qd[j..j + 4].try_into().unwrap();
-        let (p, d) = (&self.shape, &self.shape_dx);
-        let mut f = ElementField {
+        ElementField {
             e,
             j,
-            ..Default::default()
-        };
-        for m in 0..4 {
-            f.w[m] = p[0][m] * q[0] + p[1][m] * q[1] + p[2][m] * q[2] + p[3][m] * q[3];
-            f.wd[m] = p[0][m] * qd[0] + p[1][m] * qd[1] + p[2][m] * qd[2] + p[3][m] * qd[3];
+            w: element_polynomial(&self.shape, q),
+            wd: element_polynomial(&self.shape, qd),
+            wx: element_polynomial(&self.shape_dx, q),
         }
-        for m in 0..3 {
-            f.wx[m] = d[0][m] * q[0] + d[1][m] * q[1] + d[2][m] * q[2] + d[3][m] * q[3];
-        }
-        f
     }
 
     /// Penetration δ_k and its rate at point k of the element described by `f`.

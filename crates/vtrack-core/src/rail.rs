@@ -305,6 +305,15 @@ pub fn timoshenko_coefficients(l: f64, phi: f64) -> ([[f64; 4]; 4], [[f64; 3]; 4
     (n, dn)
 }
 
+/// Coefficients in ξ of Σ_i q_i N_i(ξ) for nodal values q = (w0, θ0, w1, θ1) of one element,
+/// the N_i given by `shape` (either table of [`timoshenko_coefficients`]).
+#[inline(always)]
+pub fn element_polynomial<const M: usize>(shape: &[[f64; M]; 4], q: &[f64; 4]) -> [f64; M] {
+    std::array::from_fn(|m| {
+        shape[0][m] * q[0] + shape[1][m] * q[1] + shape[2][m] * q[2] + shape[3][m] * q[3]
+    })
+}
+
 #[cfg(test)]
 mod timoshenko_tests {
     use super::*;

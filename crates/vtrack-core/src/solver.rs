@@ -171,9 +171,7 @@ enum Mode {
 /// points of the cubic inside the element.
 #[inline(always)]
 fn cubic_max(shape: &[[f64; 4]; 4], q: &[f64; 4]) -> f64 {
-    let w: [f64; 4] = std::array::from_fn(|k| {
-        shape[0][k] * q[0] + shape[1][k] * q[1] + shape[2][k] * q[2] + shape[3][k] * q[3]
-    });
+    let w = crate::rail::element_polynomial(shape, q);
     let at = |x: f64| w[0] + x * (w[1] + x * (w[2] + x * w[3]));
     let mut best = at(0.0).max(at(1.0));
     // w'(ξ) = w1 + 2 w2 ξ + 3 w3 ξ²: its real roots, by the cancellation-free form.
