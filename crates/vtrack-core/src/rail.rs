@@ -314,10 +314,69 @@ pub fn element_polynomial<const M: usize>(shape: &[[f64; M]; 4], q: &[f64; 4]) -
     })
 }
 
+/// Maximum over ξ ∈ [0, 1] of the element deflection Σ_i q_i N_i(ξ), N_i given by their
+/// monomial coefficients (`rail::timoshenko_coefficients`): the end values and the stationary
+/// points of the cubic inside the element.
+#[inline(always)]
+pub fn element_maximum(shape: &[[f64; 4]; 4], q: &[f64; 4]) -> f64 {
+    let w = element_polynomial(shape, q);
+    let at = |x: f64| w[0] + x * (w[1] + x * (w[2] + x * w[3]));
+    let mut best = at(0.0).max(at(1.0));
+    // w'(ξ) = w1 + 2 w2 ξ + 3 w3 ξ²: its real roots, by the cancellation-free form.
+    let (a, b, c) = (3.0 * w[3], 2.0 * w[2], w[1]);
+    let mut check = |x: f64| {
+        if x > 0.0 && x < 1.0 {
+            best = best.max(at(x));
+        }
+    };
+    if a == 0.0 {
+        if b != 0.0 {
+            check(-c / b);
+        }
+    } else {
+        let disc = b * b - 4.0 * a * c;
+        if disc >= 0.0 {
+            let r = -0.5 * (b + b.signum() * disc.sqrt());
+            check(r / a);
+            if r != 0.0 {
+                check(c / r);
+            }
+        }
+    }
+    best
+}
+
 #[cfg(test)]
 mod timoshenko_tests {
     use super::*;
     use crate::band::{BandLdlt, SymBand};
+
+    #[test]
+    fn element_maximum_of_the_deflection_is_that_of_a_fine_sampling() {
+        // The candidate points of the contact rest on this bound: it must never be below the
+        // deflection anywhere in the element, and it is attained (so it is the tightest). A
+        // sampling of 20 001 points comes within (1e-4)² × |w''| / 8 of the true maximum.
+        for (l, phi) in [(0.0857, 0.0), (0.5435, 0.0), (0.0857, 0.4)] {
+            let (shape, _) = timoshenko_coefficients(l, phi);
+            for k in 0..200 {
+                let f = |s: f64| ((k as f64 + 1.0) * s).sin();
+                let q = [f(0.7) * 1e-3, f(1.9) * 1e-2, f(2.3) * 1e-3, f(3.1) * 1e-2];
+                let exact = element_maximum(&shape, &q);
+                let mut sampled = f64::NEG_INFINITY;
+                for j in 0..=20_000 {
+                    let (n, _) = timoshenko_n_dn(j as f64 / 20_000.0, l, 1.0 / l, phi);
+                    sampled = sampled.max(n[0] * q[0] + n[1] * q[1] + n[2] * q[2] + n[3] * q[3]);
+                }
+                // Both sides are sums of terms up to ~5e-3 m evaluated in another order:
+                // rounding of a few 1e-18 m (the contact's margin is 5e-5 m).
+                assert!(
+                    exact >= sampled - 1e-16,
+                    "case {k}: {exact:e} < {sampled:e}"
+                );
+                assert!(exact - sampled < 1e-9, "case {k}: {exact:e} vs {sampled:e}");
+            }
+        }
+    }
 
     #[test]
     fn shape_coefficients_reproduce_the_shape_functions() {
