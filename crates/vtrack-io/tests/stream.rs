@@ -14,6 +14,16 @@ fn folder(tag: &str) -> std::path::PathBuf {
     d
 }
 
+/// The rigid-rail preset at Δt 1e-6 s with a row every step (NP 101), for `duration` s.
+fn rigid_rail_every_step(duration: f64) -> vtrack_core::config::Valid {
+    let mut c = presets::preset("rigid-rail").unwrap();
+    c.simulation.time_step = 1e-6;
+    c.simulation.duration = duration;
+    c.simulation.output_interval = 1e-6;
+    c.contact.points = 101;
+    c.validate().unwrap()
+}
+
 #[test]
 fn streamed_tables_equal_the_tables_of_the_whole_run() {
     let mut c = presets::zygiene2015();
@@ -74,13 +84,8 @@ fn streamed_tables_equal_the_tables_of_the_whole_run() {
 
 #[test]
 fn parquet_row_groups_split_a_long_table_and_read_back_whole() {
-    // More rows than one row group: rigid rail, 0.15 s at Δt 1e-6 with output every step.
-    let mut c = presets::preset("rigid-rail").unwrap();
-    c.simulation.time_step = 1e-6;
-    c.simulation.duration = (ROW_GROUP_ROWS as f64 * 1.5).ceil() * 1e-6;
-    c.simulation.output_interval = 1e-6;
-    c.contact.points = 101;
-    let valid = c.validate().unwrap();
+    // More rows than one row group: rigid rail, 1.5 groups of steps at Δt 1e-6.
+    let valid = rigid_rail_every_step((ROW_GROUP_ROWS as f64 * 1.5).ceil() * 1e-6);
     let dir = folder("groups");
     let mut stream = TableStream::new(&dir, TableFormat::Parquet, 1, vec![]);
     let opts = RunOptions {
@@ -103,12 +108,7 @@ fn parquet_row_groups_split_a_long_table_and_read_back_whole() {
 
 #[test]
 fn thinned_results_keep_every_kth_row_and_a_dropped_stream_leaves_nothing() {
-    let mut c = presets::preset("rigid-rail").unwrap();
-    c.simulation.time_step = 1e-6;
-    c.simulation.duration = 0.25;
-    c.simulation.output_interval = 1e-6;
-    c.contact.points = 101;
-    let valid = c.validate().unwrap();
+    let valid = rigid_rail_every_step(0.25);
     let dir = folder("dropped");
     let mut stream = TableStream::new(&dir, TableFormat::Both, 1, vec![]);
     let opts = RunOptions {
