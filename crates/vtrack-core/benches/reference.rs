@@ -57,19 +57,33 @@ fn main() {
     let fused = common::median_time(20_001, || {
         fac.solve_product(&mc, std::hint::black_box(&xz), &sim.model.load, &mut y)
     });
-    // Four right-hand sides (cases in lockstep on one factor): four solves against one sweep
-    // with a lane per case.
-    let mut x4: Vec<f64> = (0..4 * n).map(|i| (i as f64 * 0.01).cos()).collect();
-    let mut lanes: Vec<Vec<f64>> = (0..4)
-        .map(|c| (0..n).map(|i| x4[4 * i + c]).collect())
+    // Four cases in lockstep on one factor: four fused product + solve passes against one
+    // sweep with a lane per case (`BandLdlt::solve_product_lanes`).
+    let histories: Vec<Vec<f64>> = (0..4)
+        .map(|c| {
+            (0..mc.input_len())
+                .map(|i| ((i + 7 * c) as f64 * 0.01).cos())
+                .collect()
+        })
         .collect();
+    let mut outs = vec![vec![0.0; n]; 4];
     let four_solves = common::median_time(20_001, || {
-        for lane in lanes.iter_mut() {
-            fac.solve_in_place(std::hint::black_box(lane));
+        for (h, o) in histories.iter().zip(outs.iter_mut()) {
+            fac.solve_product(&mc, std::hint::black_box(h), &sim.model.load, o);
         }
     });
+    let mut y4 = vec![0.0; 4 * n];
     let one_sweep = common::median_time(20_001, || {
-        fac.solve_in_place_4(std::hint::black_box(&mut x4))
+        let [o0, o1, o2, o3] = &mut outs[..] else {
+            unreachable!()
+        };
+        fac.solve_product_lanes(
+            &mc,
+            std::array::from_fn(|c| std::hint::black_box(&histories[c][..])),
+            &sim.model.load,
+            [o0, o1, o2, o3],
+            &mut y4,
+        )
     });
 
     let s = &out.summary;
@@ -112,7 +126,7 @@ fn main() {
         fused * 1e6
     );
     println!(
-        "  four right-hand sides: four solves {:.2} us, one 4-wide sweep {:.2} us",
+        "  four cases: four fused solves      {:.2} us, one lockstep sweep {:.2} us",
         four_solves * 1e6,
         one_sweep * 1e6
     );

@@ -390,12 +390,37 @@ unsafe fn pair_row_avx2<const W: usize>(p: &PairBand, xz: &[f64], i: usize, fi: 
             acc[k % 6] = _mm256_fmadd_pd(_mm256_loadu_pd(a.add(4 * k)), v, acc[k % 6]);
         }
         let mut s = acc[0];
-        for r in acc.iter().take((W / 2).min(6)).skip(1) {
+        for r in &acc[1..(W / 2).min(6)] {
             s = _mm256_add_pd(s, *r);
         }
         let h = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
         let h = _mm_add_sd(h, _mm_unpackhi_pd(h, h));
         fi + _mm_cvtsd_f64(h)
+    }
+}
+
+/// Row i of the pair product for four inputs, lane c from `xz[c]`, each by
+/// [`pair_row_avx2`] (so each lane has the bits of the one-input row).
+///
+/// # Safety
+/// As [`pair_row_avx2`], for each of the four inputs.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn pair_rows4_avx2<const W: usize>(
+    p: &PairBand,
+    xz: [&[f64]; 4],
+    i: usize,
+    fi: f64,
+) -> std::arch::x86_64::__m256d {
+    // SAFETY: the caller's guarantees.
+    unsafe {
+        std::arch::x86_64::_mm256_set_pd(
+            pair_row_avx2::<W>(p, xz[3], i, fi),
+            pair_row_avx2::<W>(p, xz[2], i, fi),
+            pair_row_avx2::<W>(p, xz[1], i, fi),
+            pair_row_avx2::<W>(p, xz[0], i, fi),
+        )
     }
 }
 
@@ -610,95 +635,150 @@ impl BandLdlt {
         self.backward_window::<B, true>(y);
     }
 
-    /// Solves four systems A x_c = r_c with the one factor, `x4` interleaved (`x4[4i + c]` is
-    /// row i of system c): the 4-wide registers carry the four recurrences side by side, so
-    /// the latency of the sweeps is paid once for four right-hand sides — the kernel for cases
-    /// that share a track and a time step, stepped in lockstep. Each lane performs the
-    /// operations of [`BandLdlt::solve_in_place`] in its order: the same bits per system.
-    pub fn solve_in_place_4(&self, x4: &mut [f64]) {
+    /// Four time steps' right-hand sides and solves in one sweep, for simulations that share
+    /// this factor and `p` (cases in lockstep): y_c = A⁻¹ (f + P xz_c) for each lane c. The
+    /// four forward and backward recurrences run side by side in 4-wide registers, so the
+    /// latency of the sweeps — the floor of a single step — is paid once for four cases,
+    /// while each lane's row of the product (work without a chain) fills it. Each lane makes
+    /// its product row with the kernel of [`BandLdlt::solve_product`] and its substitutions
+    /// with the same operations in the same order: every lane gets the bits of its own
+    /// `solve_product`. Fewer than four cases pass a spare output (and repeat an input).
+    /// `y4` is scratch of 4n values.
+    pub fn solve_product_lanes(
+        &self,
+        p: &PairBand,
+        xz: [&[f64]; 4],
+        f: &[f64],
+        y: [&mut [f64]; 4],
+        y4: &mut [f64],
+    ) {
         let n = self.n;
-        assert!(x4.len() >= 4 * n);
+        assert!(p.n == n && f.len() >= n && y4.len() >= 4 * n);
+        assert!(xz.iter().all(|x| x.len() >= p.input_len()));
+        assert!(y.iter().all(|y| y.len() >= n));
         #[cfg(target_arch = "x86_64")]
         if (1..=10).contains(&self.b)
+            && matches!(p.width, 2 | 4 | 6 | 8 | 10 | 12)
             && std::arch::is_x86_feature_detected!("avx2")
             && std::arch::is_x86_feature_detected!("fma")
         {
-            // SAFETY: the CPU supports the features; the length is asserted above.
-            unsafe { self.solve4_avx2(x4) };
+            assert!(p.cols.len() == n * p.width && p.pairs.len() == n * p.width);
+            // SAFETY: the CPU supports the features; the lengths are asserted above and every
+            // stored slot is 2j, j < n (`PairBand::refill`).
+            unsafe { self.solve_product_lanes_avx2(p, xz, f, y, y4) };
             return;
         }
-        // Elsewhere one system at a time (this allocates: not for a time loop).
-        let mut lane = vec![0.0; n];
-        for c in 0..4 {
-            for i in 0..n {
-                lane[i] = x4[4 * i + c];
-            }
-            self.solve_in_place(&mut lane);
-            for i in 0..n {
-                x4[4 * i + c] = lane[i];
-            }
+        for (x, y) in xz.into_iter().zip(y) {
+            self.solve_product(p, x, f, y);
         }
     }
 
     /// # Safety
-    /// AVX2 and FMA, 1 ≤ b ≤ 10, `x4.len() >= 4n`.
+    /// AVX2 and FMA; the conditions checked in [`BandLdlt::solve_product_lanes`].
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn solve4_avx2(&self, x4: &mut [f64]) {
-        // SAFETY: the caller's guarantees.
-        unsafe {
-            match self.b {
-                1 => self.solve4_window::<1>(x4),
-                2 => self.solve4_window::<2>(x4),
-                3 => self.solve4_window::<3>(x4),
-                4 => self.solve4_window::<4>(x4),
-                5 => self.solve4_window::<5>(x4),
-                6 => self.solve4_window::<6>(x4),
-                7 => self.solve4_window::<7>(x4),
-                8 => self.solve4_window::<8>(x4),
-                9 => self.solve4_window::<9>(x4),
-                _ => self.solve4_window::<10>(x4),
-            }
+    unsafe fn solve_product_lanes_avx2(
+        &self,
+        p: &PairBand,
+        xz: [&[f64]; 4],
+        f: &[f64],
+        y: [&mut [f64]; 4],
+        y4: &mut [f64],
+    ) {
+        macro_rules! by_band {
+            ($w:literal) => {
+                // SAFETY: the caller's guarantees.
+                unsafe {
+                    match self.b {
+                        1 => self.solve_product_lanes_fused::<$w, 1>(p, xz, f, y, y4),
+                        2 => self.solve_product_lanes_fused::<$w, 2>(p, xz, f, y, y4),
+                        3 => self.solve_product_lanes_fused::<$w, 3>(p, xz, f, y, y4),
+                        4 => self.solve_product_lanes_fused::<$w, 4>(p, xz, f, y, y4),
+                        5 => self.solve_product_lanes_fused::<$w, 5>(p, xz, f, y, y4),
+                        6 => self.solve_product_lanes_fused::<$w, 6>(p, xz, f, y, y4),
+                        7 => self.solve_product_lanes_fused::<$w, 7>(p, xz, f, y, y4),
+                        8 => self.solve_product_lanes_fused::<$w, 8>(p, xz, f, y, y4),
+                        9 => self.solve_product_lanes_fused::<$w, 9>(p, xz, f, y, y4),
+                        _ => self.solve_product_lanes_fused::<$w, 10>(p, xz, f, y, y4),
+                    }
+                }
+            };
+        }
+        match p.width {
+            2 => by_band!(2),
+            4 => by_band!(4),
+            6 => by_band!(6),
+            8 => by_band!(8),
+            10 => by_band!(10),
+            _ => by_band!(12),
         }
     }
 
-    /// [`BandLdlt::solve_window`] with a 4-wide register per unknown (one lane per system).
+    /// One (row width, half-bandwidth) instance of [`BandLdlt::solve_product_lanes`].
     ///
     /// # Safety
-    /// AVX2 and FMA, `self.b == B`, `x4.len() >= 4n`.
+    /// As [`BandLdlt::solve_product_lanes_avx2`], with `p.width == W` and `self.b == B`.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     #[inline(never)]
-    unsafe fn solve4_window<const B: usize>(&self, x4: &mut [f64]) {
+    unsafe fn solve_product_lanes_fused<const W: usize, const B: usize>(
+        &self,
+        p: &PairBand,
+        xz: [&[f64]; 4],
+        f: &[f64],
+        y: [&mut [f64]; 4],
+        y4: &mut [f64],
+    ) {
         use std::arch::x86_64::*;
+        // Four product rows are about four times the chain's latency of a row: a short ring
+        // suffices to keep them off the chain.
+        const LOOKAHEAD: usize = 4;
         let n = self.n;
-        let p = x4.as_mut_ptr();
-        // fnmadd(l, w, t) = t − l·w rounded once: the lane-wise fma(−l, w, t) of `madd`.
         assert!(self.fwd.len() >= n * B && self.bwd.len() >= n * B && self.d_inv.len() >= n);
+        let mut ring = [_mm256_setzero_pd(); LOOKAHEAD];
+        for (i, r) in ring.iter_mut().enumerate().take(n) {
+            // SAFETY: i < n, and the caller's guarantees.
+            *r = unsafe { pair_rows4_avx2::<W>(p, xz, i, *f.get_unchecked(i)) };
+        }
+        let out = y4.as_mut_ptr();
+        // fnmadd(l, w, t) = t − l·w rounded once: the lane-wise fma(−l, w, t) of `madd`.
         let mut win = [_mm256_setzero_pd(); B];
         for i in 0..n {
+            let slot = i % LOOKAHEAD;
+            let mut t = ring[slot];
+            if i + LOOKAHEAD < n {
+                let k = i + LOOKAHEAD;
+                // SAFETY: k < n, and the caller's guarantees.
+                ring[slot] = unsafe { pair_rows4_avx2::<W>(p, xz, k, *f.get_unchecked(k)) };
+            }
             let row: &[f64; B] = self.fwd[i * B..i * B + B].try_into().unwrap();
-            // SAFETY: i < n and x4 holds 4n values.
-            let mut t = unsafe { _mm256_loadu_pd(p.add(4 * i)) };
             for m in 0..B {
                 t = _mm256_fnmadd_pd(_mm256_set1_pd(row[m]), win[m], t);
             }
             win = std::array::from_fn(|m| if m + 1 < B { win[m + 1] } else { t });
-            // SAFETY: as above.
-            unsafe { _mm256_storeu_pd(p.add(4 * i), t) };
+            // SAFETY: i < n and y4 holds 4n values.
+            unsafe { _mm256_storeu_pd(out.add(4 * i), t) };
         }
+        let [y0, y1, y2, y3] = y;
         let mut win = [_mm256_setzero_pd(); B];
+        let mut lanes = [0.0f64; 4];
         for i in (0..n).rev() {
             let row: &[f64; B] = self.bwd[i * B..i * B + B].try_into().unwrap();
             let d = _mm256_set1_pd(self.d_inv[i]);
             // SAFETY: as above.
-            let mut t = _mm256_mul_pd(unsafe { _mm256_loadu_pd(p.add(4 * i)) }, d);
+            let mut t = _mm256_mul_pd(unsafe { _mm256_loadu_pd(out.add(4 * i)) }, d);
             for m in (0..B).rev() {
                 t = _mm256_fnmadd_pd(_mm256_set1_pd(row[m]), win[m], t);
             }
             win = std::array::from_fn(|m| if m == 0 { t } else { win[m - 1] });
-            // SAFETY: as above.
-            unsafe { _mm256_storeu_pd(p.add(4 * i), t) };
+            // SAFETY: `lanes` holds four values; every output holds n (asserted by the caller).
+            unsafe {
+                _mm256_storeu_pd(lanes.as_mut_ptr(), t);
+                *y0.get_unchecked_mut(i) = lanes[0];
+                *y1.get_unchecked_mut(i) = lanes[1];
+                *y2.get_unchecked_mut(i) = lanes[2];
+                *y3.get_unchecked_mut(i) = lanes[3];
+            }
         }
     }
 
@@ -1025,36 +1105,48 @@ mod tests {
     }
 
     #[test]
-    fn four_systems_in_one_sweep_give_the_bits_of_four_solves() {
-        // Each lane of the 4-wide sweep must reproduce `solve_in_place` of its own right-hand
-        // side exactly, for every register-window band and beyond (the one-at-a-time path).
+    fn four_cases_in_one_sweep_give_the_bits_of_four_solves() {
+        // Each lane of the lockstep kernel must reproduce `solve_product` of its own history
+        // exactly, for every fused width and band and beyond them (the one-at-a-time path),
+        // on matrices shorter and longer than the band, lanes repeated as a short group does.
         for b in [1, 2, 3, 5, 7, 8, 10, 11, 20] {
             for n in [1, b + 2, 57] {
                 let a = sample(n, b);
                 let fac = BandLdlt::factor(&a).unwrap();
-                let rhs: Vec<Vec<f64>> = (0..4)
-                    .map(|c| {
-                        (0..n)
-                            .map(|i| ((i * 7 + c * 3) as f64 * 0.37).sin())
+                let mut c = sample(n, b);
+                c.add(0, b.min(n - 1), 0.25);
+                let p = PairBand::new(&a, &c);
+                let xz: Vec<Vec<f64>> = (0..4)
+                    .map(|l| {
+                        (0..p.input_len())
+                            .map(|k| ((k * 7 + l * 3) as f64 * 0.37).sin())
                             .collect()
                     })
                     .collect();
-                let mut x4 = vec![0.0; 4 * n];
-                for (c, r) in rhs.iter().enumerate() {
-                    for i in 0..n {
-                        x4[4 * i + c] = r[i];
-                    }
-                }
-                fac.solve_in_place_4(&mut x4);
-                for (c, r) in rhs.iter().enumerate() {
-                    let mut x = r.clone();
-                    fac.solve_in_place(&mut x);
-                    for i in 0..n {
-                        assert_eq!(
-                            x4[4 * i + c].to_bits(),
-                            x[i].to_bits(),
-                            "b {b} n {n} lane {c} row {i}"
-                        );
+                let f: Vec<f64> = (0..n).map(|i| 0.1 - i as f64 * 0.01).collect();
+                for inputs in [[0, 1, 2, 3], [2, 0, 0, 0]] {
+                    let mut out = vec![vec![0.0; n]; 4];
+                    let mut y4 = vec![0.0; 4 * n];
+                    let [o0, o1, o2, o3] = &mut out[..] else {
+                        unreachable!()
+                    };
+                    fac.solve_product_lanes(
+                        &p,
+                        inputs.map(|l| &xz[l][..]),
+                        &f,
+                        [o0, o1, o2, o3],
+                        &mut y4,
+                    );
+                    for (lane, &l) in inputs.iter().enumerate() {
+                        let mut y = vec![0.0; n];
+                        fac.solve_product(&p, &xz[l], &f, &mut y);
+                        for i in 0..n {
+                            assert_eq!(
+                                out[lane][i].to_bits(),
+                                y[i].to_bits(),
+                                "b {b} n {n} lane {lane} row {i}"
+                            );
+                        }
                     }
                 }
             }
