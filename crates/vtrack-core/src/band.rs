@@ -281,6 +281,18 @@ impl PairBand {
         }
     }
 
+    /// Whether `other` holds the same entries in the same layout, bit for bit.
+    pub fn same_bits(&self, other: &PairBand) -> bool {
+        (self.n, self.b, self.width) == (other.n, other.b, other.width)
+            && self.cols == other.cols
+            && self.pairs.len() == other.pairs.len()
+            && self
+                .pairs
+                .iter()
+                .zip(&other.pairs)
+                .all(|(a, b)| a[0].to_bits() == b[0].to_bits() && a[1].to_bits() == b[1].to_bits())
+    }
+
     /// Length of the interleaved input vector.
     pub fn input_len(&self) -> usize {
         2 * self.n
@@ -424,6 +436,11 @@ unsafe fn pair_rows4_avx2<const W: usize>(
     }
 }
 
+/// Element-wise bit equality of two vectors.
+pub(crate) fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 /// `a * b + c`, fused (one rounding) when `FMA` (then only called from functions compiled
 /// with the feature, where it is one instruction), else two roundings.
 #[inline(always)]
@@ -514,6 +531,14 @@ impl BandLdlt {
             }
         }
         Ok(())
+    }
+
+    /// Whether `other` is this factor bit for bit (then every solve gives the same bits).
+    pub fn same_bits(&self, other: &BandLdlt) -> bool {
+        (self.n, self.b) == (other.n, other.b)
+            && same_bits(&self.fwd, &other.fwd)
+            && same_bits(&self.bwd, &other.bwd)
+            && same_bits(&self.d_inv, &other.d_inv)
     }
 
     #[inline]

@@ -130,6 +130,10 @@ pub struct Summary {
     pub refactorisations: usize,
     /// Steps whose Newton iterations cycled and were accepted at 1000× the tolerance.
     pub newton_loose_steps: usize,
+    /// Steps whose predictor sweep this case shared with other cases in lockstep (bookkeeping:
+    /// the results are the same bits either way).
+    #[serde(default)]
+    pub lockstep_steps: usize,
 }
 
 /// One scalar of a run's summary, named once for every view of it (terminal table, report
@@ -775,6 +779,7 @@ impl ResultsCollector {
             newton_iterations_max: stats.max_newton_iterations,
             refactorisations: stats.refactorisations,
             newton_loose_steps: stats.loose_steps,
+            lockstep_steps: stats.lockstep_steps,
         };
         RunResults {
             summary,

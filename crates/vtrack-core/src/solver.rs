@@ -88,6 +88,8 @@ pub struct SolverStats {
     /// Steps accepted with an update below 1000× the tolerance after the last iteration
     /// (Newton cycling between contact-point sets; the force error is below ~0.1 N).
     pub loose_steps: usize,
+    /// Steps whose predictor was made in a sweep shared with other cases ([`crate::lockstep`]).
+    pub lockstep_steps: usize,
 }
 
 const REBASE_LINKS: usize = 12;
@@ -760,13 +762,28 @@ impl Simulation {
 
     /// Advances one time step.
     pub fn advance(&mut self) -> Result<(), RunError> {
+        self.predict();
+        self.correct()
+    }
+
+    /// The step's linear predictor y = A⁻¹ (f + M p + C q), the part of a step that cases in
+    /// lockstep share ([`crate::lockstep`]).
+    #[inline]
+    pub(crate) fn predict(&mut self) {
+        self.fac
+            .solve_product(&self.mc, &self.history, &self.ext_load, &mut self.y);
+    }
+
+    /// The rest of the step once `y` holds the predictor: contact, condensed Newton, supports,
+    /// recovery and the Newmark update (each case's own).
+    pub(crate) fn correct(&mut self) -> Result<(), RunError> {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
         {
             // SAFETY: the CPU supports the features the function is compiled for.
-            return unsafe { self.advance_avx2() };
+            return unsafe { self.correct_avx2() };
         }
-        self.advance_body()
+        self.correct_body()
     }
 
     /// The step compiled for AVX2 (wider element-wise loops, rounding instructions instead of
@@ -778,17 +795,49 @@ impl Simulation {
     /// The CPU must support AVX2 and FMA (checked by the caller).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn advance_avx2(&mut self) -> Result<(), RunError> {
-        self.advance_body()
+    unsafe fn correct_avx2(&mut self) -> Result<(), RunError> {
+        self.correct_body()
+    }
+
+    /// The parts of the predictor of cases in lockstep: the factor, the right-hand side's pair
+    /// band and load (which [`Simulation::shares_predictor`] compares), and this case's history.
+    pub(crate) fn predictor_parts(&self) -> (&BandLdlt, &PairBand, &[f64], &[f64]) {
+        (&self.fac, &self.mc, &self.ext_load, &self.history)
+    }
+
+    /// The predictor's output vector, lent to a lockstep sweep (returned by `return_predictor`).
+    pub(crate) fn lend_predictor(&mut self) -> Vec<f64> {
+        std::mem::take(&mut self.y)
+    }
+
+    pub(crate) fn return_predictor(&mut self, y: Vec<f64>) {
+        debug_assert_eq!(y.len(), self.model.n);
+        self.y = y;
+    }
+
+    /// Whether `other` makes the bits of this case's predictor from the same history: the same
+    /// factor, pair band and load, compared bit for bit (same track, time step and support
+    /// base state).
+    pub(crate) fn shares_predictor(&self, other: &Simulation) -> bool {
+        self.model.n == other.model.n
+            && self.fac.same_bits(&other.fac)
+            && self.mc.same_bits(&other.mc)
+            && crate::band::same_bits(&self.ext_load, &other.ext_load)
+    }
+
+    pub(crate) fn count_lockstep_step(&mut self) {
+        self.stats.lockstep_steps += 1;
+    }
+
+    /// Counts the factorisations: changes whenever the predictor's operator may have changed.
+    pub(crate) fn operator_generation(&self) -> usize {
+        self.stats.refactorisations
     }
 
     #[inline(always)]
-    fn advance_body(&mut self) -> Result<(), RunError> {
+    fn correct_body(&mut self) -> Result<(), RunError> {
         let t1 = self.time + self.nm.dt;
         let n = self.model.n;
-        self.fac
-            .solve_product(&self.mc, &self.history, &self.ext_load, &mut self.y);
-
         let mut safety = 5e-5 + 5.0 * self.nm.dt;
         for c in 0..self.contacts.len() {
             self.contacts[c].begin_step(self.had_contact[c]);

@@ -1,10 +1,14 @@
 //! The time loop allocates nothing (the project's rule "no allocation in the time loop"):
 //! a counting global allocator watches `Simulation::advance` and the results observer over
-//! a flat impact, including contact losses and support links changing state.
+//! a flat impact, including contact losses and support links changing state, and then the
+//! same case stepped in lockstep with two others (`Lockstep::advance`: shared sweeps,
+//! refactorisation and reclassification inside the loop). One test, so that nothing else
+//! allocates while the counter is on.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use vtrack_core::{presets, results::ResultsCollector, Observer, Simulation};
+use vtrack_core::lockstep::Lockstep;
+use vtrack_core::{presets, results::ResultsCollector, Observer, RunError, Simulation};
 
 struct Counting;
 static COUNTING: AtomicBool = AtomicBool::new(false);
@@ -55,6 +59,7 @@ fn the_time_loop_does_not_allocate() {
             ballast_stiffness: None,
         });
     c.validate().unwrap();
+    let hanging_case = c.clone();
     let mut sim = Simulation::new(&c.validate().unwrap()).unwrap();
     let mut res = ResultsCollector::new(&c, &sim.model, None);
     res.observe(&sim.view());
@@ -74,4 +79,36 @@ fn the_time_loop_does_not_allocate() {
     assert_eq!(n, 0, "{n} allocations in {steps} steps");
     // Two factorisations before the loop (statics, dynamics); more happened inside it.
     assert!(sim.stats().refactorisations > 2, "{:?}", sim.stats());
+
+    // The same case in lockstep with two cases of the plain track (which share sweeps).
+    let mut plain = hanging_case.clone();
+    plain.track.sleeper_overrides.clear();
+    let mut faster = plain.clone();
+    faster.vehicle.speed_kmh += 20.0;
+    let mut sims: Vec<Simulation> = [hanging_case, plain, faster]
+        .iter()
+        .map(|c| Simulation::new(&c.validate().unwrap()).unwrap())
+        .collect();
+    let mut group = Lockstep::new(&sims);
+    let running = vec![true; sims.len()];
+    let mut out: Vec<Result<(), RunError>> = (0..sims.len()).map(|_| Ok(())).collect();
+    ALLOCATIONS.store(0, Ordering::SeqCst);
+    COUNTING.store(true, Ordering::SeqCst);
+    for _ in 0..steps {
+        group.advance(&mut sims, &running, &mut out);
+        assert!(out.iter().all(|r| r.is_ok()));
+    }
+    COUNTING.store(false, Ordering::SeqCst);
+    let n = ALLOCATIONS.load(Ordering::SeqCst);
+    assert_eq!(n, 0, "{n} allocations in {steps} lockstep steps");
+    assert!(
+        sims[0].stats().refactorisations > 2,
+        "{:?}",
+        sims[0].stats()
+    );
+    assert!(
+        sims[1].stats().lockstep_steps == steps,
+        "{:?}",
+        sims[1].stats()
+    );
 }
