@@ -319,13 +319,22 @@ pub fn element_polynomial<const M: usize>(shape: &[[f64; M]; 4], q: &[f64; 4]) -
 /// points of the cubic inside the element.
 #[inline(always)]
 pub fn element_maximum(shape: &[[f64; 4]; 4], q: &[f64; 4]) -> f64 {
+    element_maximum_within(shape, q, 0.0, 1.0)
+}
+
+/// Maximum of the element deflection over the part ξ ∈ [lo, hi] of the element (0 ≤ lo ≤
+/// hi ≤ 1): the values at lo and hi and the stationary points of the cubic between them. The
+/// contact's reach takes only the part of each element under its window, so that an element
+/// longer than the window (a coarse mesh) does not loosen the bound.
+#[inline(always)]
+pub fn element_maximum_within(shape: &[[f64; 4]; 4], q: &[f64; 4], lo: f64, hi: f64) -> f64 {
     let w = element_polynomial(shape, q);
     let at = |x: f64| w[0] + x * (w[1] + x * (w[2] + x * w[3]));
-    let mut best = at(0.0).max(at(1.0));
+    let mut best = at(lo).max(at(hi));
     // w'(ξ) = w1 + 2 w2 ξ + 3 w3 ξ²: its real roots, by the cancellation-free form.
     let (a, b, c) = (3.0 * w[3], 2.0 * w[2], w[1]);
     let mut check = |x: f64| {
-        if x > 0.0 && x < 1.0 {
+        if x > lo && x < hi {
             best = best.max(at(x));
         }
     };
@@ -362,18 +371,35 @@ mod timoshenko_tests {
                 let f = |s: f64| ((k as f64 + 1.0) * s).sin();
                 let q = [f(0.7) * 1e-3, f(1.9) * 1e-2, f(2.3) * 1e-3, f(3.1) * 1e-2];
                 let exact = element_maximum(&shape, &q);
-                let mut sampled = f64::NEG_INFINITY;
-                for j in 0..=20_000 {
-                    let (n, _) = timoshenko_n_dn(j as f64 / 20_000.0, l, 1.0 / l, phi);
-                    sampled = sampled.max(n[0] * q[0] + n[1] * q[1] + n[2] * q[2] + n[3] * q[3]);
+                // And over a part of the element (the window's share of a long element).
+                let (lo, hi) = (0.1 + 0.002 * k as f64, 0.45 + 0.0025 * k as f64);
+                let part = element_maximum_within(&shape, &q, lo, hi);
+                let (mut sampled, mut sampled_part) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+                // The grid, and the ends of the part (off the grid).
+                let grid = (0..=20_000).map(|j| j as f64 / 20_000.0);
+                for xi in grid.chain([lo, hi]) {
+                    let (n, _) = timoshenko_n_dn(xi, l, 1.0 / l, phi);
+                    let w = n[0] * q[0] + n[1] * q[1] + n[2] * q[2] + n[3] * q[3];
+                    sampled = sampled.max(w);
+                    if xi >= lo && xi <= hi {
+                        sampled_part = sampled_part.max(w);
+                    }
                 }
                 // Both sides are sums of terms up to ~5e-3 m evaluated in another order:
                 // rounding of a few 1e-18 m (the contact's margin is 5e-5 m).
-                assert!(
-                    exact >= sampled - 1e-16,
-                    "case {k}: {exact:e} < {sampled:e}"
-                );
-                assert!(exact - sampled < 1e-9, "case {k}: {exact:e} vs {sampled:e}");
+                for (bound, sampled, what) in
+                    [(exact, sampled, "element"), (part, sampled_part, "part")]
+                {
+                    assert!(
+                        bound >= sampled - 1e-16,
+                        "case {k} {what}: {bound:e} < {sampled:e}"
+                    );
+                    assert!(
+                        bound - sampled < 1e-9,
+                        "case {k} {what}: {bound:e} vs {sampled:e}"
+                    );
+                }
+                assert!(part <= exact, "case {k}: a part above the whole");
             }
         }
     }

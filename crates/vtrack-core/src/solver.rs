@@ -920,9 +920,9 @@ impl Simulation {
         Ok(())
     }
 
-    /// Largest elastic rail deflection over the elements under the contact window at time t,
-    /// minus z1: the maximum of each element's deflection polynomial (the model's own
-    /// interpolation, so the bound is exact for the elements and rigorous for the window).
+    /// Largest elastic rail deflection under the contact window at time t, minus z1: the
+    /// maximum of each element's deflection polynomial over its part under the window (the
+    /// model's own interpolation, so the bound is exact).
     #[inline(always)]
     fn reach_at(&self, c: usize, t: f64, u: &[f64]) -> f64 {
         let m = &self.model;
@@ -932,7 +932,14 @@ impl Simulation {
         let le = m.element_length;
         let n0 = (((x - half) / le).floor().max(0.0) as usize).min(m.rail_nodes() - 1);
         let n1 = (((x + half) / le).ceil().max(0.0) as usize).min(m.rail_nodes() - 1);
-        let mut wmax = u[m.rail_w[n0]];
+        // Each element's maximum over its part under the window, [x − half, x + half] (the
+        // whole element inside it).
+        let (a, b) = ((x - half) / le, (x + half) / le);
+        let mut wmax = if n1 > n0 {
+            f64::NEG_INFINITY
+        } else {
+            u[m.rail_w[n0]]
+        };
         for e in n0..n1 {
             let q = [
                 u[m.rail_w[e]],
@@ -940,7 +947,9 @@ impl Simulation {
                 u[m.rail_w[e + 1]],
                 u[m.rail_theta[e + 1]],
             ];
-            wmax = wmax.max(crate::rail::element_maximum(&self.shape, &q));
+            let lo = (a - e as f64).clamp(0.0, 1.0);
+            let hi = (b - e as f64).clamp(lo, 1.0);
+            wmax = wmax.max(crate::rail::element_maximum_within(&self.shape, &q, lo, hi));
         }
         wmax - u[m.wheels[c].dof]
     }
