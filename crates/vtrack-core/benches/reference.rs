@@ -73,18 +73,22 @@ fn main() {
         }
     });
     let mut y4 = vec![0.0; 4 * n];
-    let one_sweep = common::median_time(20_001, || {
-        let [o0, o1, o2, o3] = &mut outs[..] else {
-            unreachable!()
-        };
-        fac.solve_product_lanes(
-            &mc,
-            std::array::from_fn(|c| std::hint::black_box(&histories[c][..])),
-            &sim.model.load,
-            [o0, o1, o2, o3],
-            &mut y4,
-        )
-    });
+    let mut sweep_of = |lanes: usize| {
+        common::median_time(20_001, || {
+            let [o0, o1, o2, o3] = &mut outs[..] else {
+                unreachable!()
+            };
+            fac.solve_product_lanes(
+                &mc,
+                std::array::from_fn(|c| std::hint::black_box(&histories[c][..])),
+                lanes,
+                &sim.model.load,
+                [o0, o1, o2, o3],
+                &mut y4,
+            )
+        })
+    };
+    let lockstep: Vec<f64> = (2..=4).map(&mut sweep_of).collect();
 
     let s = &out.summary;
     let st = sim.stats();
@@ -126,9 +130,14 @@ fn main() {
         fused * 1e6
     );
     println!(
-        "  four cases: four fused solves      {:.2} us, one lockstep sweep {:.2} us",
-        four_solves * 1e6,
-        one_sweep * 1e6
+        "  cases in lockstep: fused solve alone {:.2} us a case; one sweep for 2, 3, 4 cases {:.2}, {:.2}, {:.2} us ({:.2}, {:.2}, {:.2} us a case)",
+        four_solves / 4.0 * 1e6,
+        lockstep[0] * 1e6,
+        lockstep[1] * 1e6,
+        lockstep[2] * 1e6,
+        lockstep[0] / 2.0 * 1e6,
+        lockstep[1] / 3.0 * 1e6,
+        lockstep[2] / 4.0 * 1e6
     );
     println!(
         "  Newton iterations per step         {:.3} (max {})",

@@ -412,7 +412,8 @@ unsafe fn pair_row_avx2<const W: usize>(p: &PairBand, xz: &[f64], i: usize, fi: 
 }
 
 /// Row i of the pair product for four inputs, lane c from `xz[c]`, each by
-/// [`pair_row_avx2`] (so each lane has the bits of the one-input row).
+/// [`pair_row_avx2`] (so each lane has the bits of the one-input row); lanes from `lanes` on
+/// are unused (zero, their product not made).
 ///
 /// # Safety
 /// As [`pair_row_avx2`], for each of the four inputs.
@@ -422,18 +423,18 @@ unsafe fn pair_row_avx2<const W: usize>(p: &PairBand, xz: &[f64], i: usize, fi: 
 unsafe fn pair_rows4_avx2<const W: usize>(
     p: &PairBand,
     xz: [&[f64]; 4],
+    lanes: usize,
     i: usize,
     fi: f64,
 ) -> std::arch::x86_64::__m256d {
-    // SAFETY: the caller's guarantees.
-    unsafe {
-        std::arch::x86_64::_mm256_set_pd(
-            pair_row_avx2::<W>(p, xz[3], i, fi),
-            pair_row_avx2::<W>(p, xz[2], i, fi),
-            pair_row_avx2::<W>(p, xz[1], i, fi),
-            pair_row_avx2::<W>(p, xz[0], i, fi),
-        )
+    // No closure here: a closure does not inherit the target features, and the rows would
+    // become calls that spill the registers of the sweep.
+    let mut r = [0.0f64; 4];
+    for c in 0..lanes.min(4) {
+        // SAFETY: the caller's guarantees.
+        r[c] = unsafe { pair_row_avx2::<W>(p, xz[c], i, fi) };
     }
+    std::arch::x86_64::_mm256_set_pd(r[3], r[2], r[1], r[0])
 }
 
 /// Element-wise bit equality of two vectors.
@@ -667,17 +668,20 @@ impl BandLdlt {
     /// while each lane's row of the product (work without a chain) fills it. Each lane makes
     /// its product row with the kernel of [`BandLdlt::solve_product`] and its substitutions
     /// with the same operations in the same order: every lane gets the bits of its own
-    /// `solve_product`. Fewer than four cases pass a spare output (and repeat an input).
-    /// `y4` is scratch of 4n values.
+    /// `solve_product`. The first `lanes` lanes are used; the others (fewer than four cases)
+    /// pass any input and a spare output, which gets no meaningful value. `y4` is scratch of
+    /// 4n values.
     pub fn solve_product_lanes(
         &self,
         p: &PairBand,
         xz: [&[f64]; 4],
+        lanes: usize,
         f: &[f64],
         y: [&mut [f64]; 4],
         y4: &mut [f64],
     ) {
         let n = self.n;
+        assert!((1..=4).contains(&lanes));
         assert!(p.n == n && f.len() >= n && y4.len() >= 4 * n);
         assert!(xz.iter().all(|x| x.len() >= p.input_len()));
         assert!(y.iter().all(|y| y.len() >= n));
@@ -690,10 +694,10 @@ impl BandLdlt {
             assert!(p.cols.len() == n * p.width && p.pairs.len() == n * p.width);
             // SAFETY: the CPU supports the features; the lengths are asserted above and every
             // stored slot is 2j, j < n (`PairBand::refill`).
-            unsafe { self.solve_product_lanes_avx2(p, xz, f, y, y4) };
+            unsafe { self.solve_product_lanes_avx2(p, xz, lanes, f, y, y4) };
             return;
         }
-        for (x, y) in xz.into_iter().zip(y) {
+        for (x, y) in xz.into_iter().zip(y).take(lanes) {
             self.solve_product(p, x, f, y);
         }
     }
@@ -706,6 +710,7 @@ impl BandLdlt {
         &self,
         p: &PairBand,
         xz: [&[f64]; 4],
+        lanes: usize,
         f: &[f64],
         y: [&mut [f64]; 4],
         y4: &mut [f64],
@@ -715,16 +720,16 @@ impl BandLdlt {
                 // SAFETY: the caller's guarantees.
                 unsafe {
                     match self.b {
-                        1 => self.solve_product_lanes_fused::<$w, 1>(p, xz, f, y, y4),
-                        2 => self.solve_product_lanes_fused::<$w, 2>(p, xz, f, y, y4),
-                        3 => self.solve_product_lanes_fused::<$w, 3>(p, xz, f, y, y4),
-                        4 => self.solve_product_lanes_fused::<$w, 4>(p, xz, f, y, y4),
-                        5 => self.solve_product_lanes_fused::<$w, 5>(p, xz, f, y, y4),
-                        6 => self.solve_product_lanes_fused::<$w, 6>(p, xz, f, y, y4),
-                        7 => self.solve_product_lanes_fused::<$w, 7>(p, xz, f, y, y4),
-                        8 => self.solve_product_lanes_fused::<$w, 8>(p, xz, f, y, y4),
-                        9 => self.solve_product_lanes_fused::<$w, 9>(p, xz, f, y, y4),
-                        _ => self.solve_product_lanes_fused::<$w, 10>(p, xz, f, y, y4),
+                        1 => self.solve_product_lanes_fused::<$w, 1>(p, xz, lanes, f, y, y4),
+                        2 => self.solve_product_lanes_fused::<$w, 2>(p, xz, lanes, f, y, y4),
+                        3 => self.solve_product_lanes_fused::<$w, 3>(p, xz, lanes, f, y, y4),
+                        4 => self.solve_product_lanes_fused::<$w, 4>(p, xz, lanes, f, y, y4),
+                        5 => self.solve_product_lanes_fused::<$w, 5>(p, xz, lanes, f, y, y4),
+                        6 => self.solve_product_lanes_fused::<$w, 6>(p, xz, lanes, f, y, y4),
+                        7 => self.solve_product_lanes_fused::<$w, 7>(p, xz, lanes, f, y, y4),
+                        8 => self.solve_product_lanes_fused::<$w, 8>(p, xz, lanes, f, y, y4),
+                        9 => self.solve_product_lanes_fused::<$w, 9>(p, xz, lanes, f, y, y4),
+                        _ => self.solve_product_lanes_fused::<$w, 10>(p, xz, lanes, f, y, y4),
                     }
                 }
             };
@@ -750,6 +755,7 @@ impl BandLdlt {
         &self,
         p: &PairBand,
         xz: [&[f64]; 4],
+        lanes: usize,
         f: &[f64],
         y: [&mut [f64]; 4],
         y4: &mut [f64],
@@ -763,7 +769,7 @@ impl BandLdlt {
         let mut ring = [_mm256_setzero_pd(); LOOKAHEAD];
         for (i, r) in ring.iter_mut().enumerate().take(n) {
             // SAFETY: i < n, and the caller's guarantees.
-            *r = unsafe { pair_rows4_avx2::<W>(p, xz, i, *f.get_unchecked(i)) };
+            *r = unsafe { pair_rows4_avx2::<W>(p, xz, lanes, i, *f.get_unchecked(i)) };
         }
         let out = y4.as_mut_ptr();
         // fnmadd(l, w, t) = t − l·w rounded once: the lane-wise fma(−l, w, t) of `madd`.
@@ -774,7 +780,7 @@ impl BandLdlt {
             if i + LOOKAHEAD < n {
                 let k = i + LOOKAHEAD;
                 // SAFETY: k < n, and the caller's guarantees.
-                ring[slot] = unsafe { pair_rows4_avx2::<W>(p, xz, k, *f.get_unchecked(k)) };
+                ring[slot] = unsafe { pair_rows4_avx2::<W>(p, xz, lanes, k, *f.get_unchecked(k)) };
             }
             let row: &[f64; B] = self.fwd[i * B..i * B + B].try_into().unwrap();
             for m in 0..B {
@@ -1133,7 +1139,7 @@ mod tests {
     fn four_cases_in_one_sweep_give_the_bits_of_four_solves() {
         // Each lane of the lockstep kernel must reproduce `solve_product` of its own history
         // exactly, for every fused width and band and beyond them (the one-at-a-time path),
-        // on matrices shorter and longer than the band, lanes repeated as a short group does.
+        // on matrices shorter and longer than the band, with four, three and two lanes used.
         for b in [1, 2, 3, 5, 7, 8, 10, 11, 20] {
             for n in [1, b + 2, 57] {
                 let a = sample(n, b);
@@ -1149,7 +1155,7 @@ mod tests {
                     })
                     .collect();
                 let f: Vec<f64> = (0..n).map(|i| 0.1 - i as f64 * 0.01).collect();
-                for inputs in [[0, 1, 2, 3], [2, 0, 0, 0]] {
+                for (inputs, lanes) in [([0, 1, 2, 3], 4), ([2, 0, 1, 3], 3), ([3, 1, 0, 0], 2)] {
                     let mut out = vec![vec![0.0; n]; 4];
                     let mut y4 = vec![0.0; 4 * n];
                     let [o0, o1, o2, o3] = &mut out[..] else {
@@ -1158,18 +1164,19 @@ mod tests {
                     fac.solve_product_lanes(
                         &p,
                         inputs.map(|l| &xz[l][..]),
+                        lanes,
                         &f,
                         [o0, o1, o2, o3],
                         &mut y4,
                     );
-                    for (lane, &l) in inputs.iter().enumerate() {
+                    for (lane, &l) in inputs.iter().enumerate().take(lanes) {
                         let mut y = vec![0.0; n];
                         fac.solve_product(&p, &xz[l], &f, &mut y);
                         for i in 0..n {
                             assert_eq!(
                                 out[lane][i].to_bits(),
                                 y[i].to_bits(),
-                                "b {b} n {n} lane {lane} row {i}"
+                                "b {b} n {n} lanes {lanes} lane {lane} row {i}"
                             );
                         }
                     }

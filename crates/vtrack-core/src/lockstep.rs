@@ -132,11 +132,11 @@ impl Lockstep {
         });
         {
             let (fac, mc, load, _) = sims[group[0]].predictor_parts();
-            // Unused lanes repeat the first member's history into the spare outputs.
+            // Unused lanes: any input (the first member's), a spare output.
             let xz =
                 std::array::from_fn(|c| sims[group[if c < k { c } else { 0 }]].predictor_parts().3);
             let [y0, y1, y2, y3] = &mut ys;
-            fac.solve_product_lanes(mc, xz, load, [y0, y1, y2, y3], &mut self.y4);
+            fac.solve_product_lanes(mc, xz, k, load, [y0, y1, y2, y3], &mut self.y4);
         }
         for (c, y) in ys.iter_mut().enumerate() {
             let y = std::mem::take(y);

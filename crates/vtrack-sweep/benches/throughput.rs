@@ -1,6 +1,7 @@
-//! Sweep throughput: the `fig-s43` preset (72 impact cases) with one worker and with all
-//! cores, as cases per minute and the parallel efficiency; and where a case's time goes
-//! (set-up and statics against stepping), measured on one case of each speed.
+//! Sweep throughput: the `fig-s43` preset (72 impact cases) one at a time and in lockstep
+//! (issue 14 item 4), with one worker and with all cores, as cases per minute (per core), the
+//! lockstep gain and the parallel speed-up, the tables checked identical; and where a case's
+//! time goes (set-up and statics against stepping), measured on one case of each speed.
 //! `cargo bench -p vtrack-sweep` (set VTRACK_BENCH_PRESET to bench another preset).
 
 use std::time::Instant;
@@ -14,32 +15,90 @@ fn main() {
     let sweep = Sweep::new(d, base).expect("sweep");
     let n = sweep.cases.len();
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    // One at a time (lockstep 1) and in lockstep (4 cases a worker), with one worker and with
+    // every core; the rows of the two compared output by output.
     let mut rates = Vec::new();
+    let mut tables = Vec::new();
     for jobs in [1, cores] {
-        let dir = std::env::temp_dir().join(format!("vtrack-bench-{}-{jobs}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        let opts = Options {
-            jobs,
-            ..Options::default()
-        };
-        let t0 = Instant::now();
-        let out = vtrack_sweep::run(&sweep, &dir, &opts, &|_| {}).expect("run");
-        let s = t0.elapsed().as_secs_f64();
-        let per_min = n as f64 / s * 60.0;
-        println!(
-            "{name}: {n} cases, --jobs {jobs}: {s:.1} s, {per_min:.0} cases/min ({} failed)",
-            out.status.failed
-        );
-        rates.push(per_min);
-        let _ = std::fs::remove_dir_all(&dir);
+        for lockstep in [1, vtrack_core::lockstep::LANES] {
+            let dir = std::env::temp_dir().join(format!(
+                "vtrack-bench-{}-{jobs}-{lockstep}",
+                std::process::id()
+            ));
+            let _ = std::fs::remove_dir_all(&dir);
+            let opts = Options {
+                jobs,
+                lockstep,
+                ..Options::default()
+            };
+            let t0 = Instant::now();
+            let out = vtrack_sweep::run(&sweep, &dir, &opts, &|_| {}).expect("run");
+            let s = t0.elapsed().as_secs_f64();
+            let per_min = n as f64 / s * 60.0;
+            let rows = vtrack_sweep::exec::rows(&sweep, &dir).expect("rows");
+            let shared: f64 = rows
+                .iter()
+                .filter_map(|r| r.outputs.get("lockstep_steps").copied().flatten())
+                .sum();
+            let steps: f64 = rows
+                .iter()
+                .filter_map(|r| r.outputs.get("steps").copied().flatten())
+                .sum();
+            println!(
+                "{name}: {n} cases, --jobs {jobs} --lockstep {lockstep}: {s:.1} s, {per_min:.0} cases/min, \
+                 {:.0} cases/min per core ({} failed, {:.0} % of steps in shared sweeps)",
+                per_min / jobs as f64,
+                out.status.failed,
+                100.0 * shared / steps.max(1.0)
+            );
+            rates.push((jobs, lockstep, per_min));
+            tables.push(rows);
+            let _ = std::fs::remove_dir_all(&dir);
+        }
     }
-    if rates.len() == 2 && cores > 1 {
+    let rate = |j: usize, l: usize| {
+        rates
+            .iter()
+            .find(|r| r.0 == j && r.1 == l)
+            .map_or(f64::NAN, |r| r.2)
+    };
+    let lanes = vtrack_core::lockstep::LANES;
+    println!(
+        "lockstep gain (cases per second per core, in lockstep against one at a time): {:.2} with one worker, {:.2} with {cores}",
+        rate(1, lanes) / rate(1, 1),
+        rate(cores, lanes) / rate(cores, 1)
+    );
+    if cores > 1 {
         println!(
-            "parallel speed-up {:.2} on {cores} cores, efficiency {:.0} %",
-            rates[1] / rates[0],
-            100.0 * rates[1] / rates[0] / cores as f64
+            "parallel speed-up {:.2} on {cores} cores (one at a time), {:.2} (lockstep)",
+            rate(cores, 1) / rate(1, 1),
+            rate(cores, lanes) / rate(1, lanes)
         );
     }
+    // Identical results: every output of every case, bit for bit, but the wall time and the
+    // count of shared steps.
+    let bookkeeping = ["wall_time_s", "lockstep_steps"];
+    let mut compared = 0;
+    for rows in &tables[1..] {
+        for (a, b) in tables[0].iter().zip(rows) {
+            assert_eq!((&a.id, &a.status), (&b.id, &b.status));
+            for (k, x) in &a.outputs {
+                if !bookkeeping.contains(&k.as_str()) {
+                    assert_eq!(
+                        x.map(f64::to_bits),
+                        b.outputs[k].map(f64::to_bits),
+                        "case {} output {k}",
+                        a.index
+                    );
+                    compared += 1;
+                }
+            }
+        }
+    }
+    println!(
+        "results: the {} runs' tables identical bit for bit ({compared} outputs compared)",
+        tables.len()
+    );
     // Where the time of a case goes: set-up (model build, tread tabulation, factorisation,
     // statics) against the whole simulate call, for the slowest and fastest speed.
     let first_at = |v: f64| {

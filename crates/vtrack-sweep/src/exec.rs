@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use vtrack_core::{simulate, Config, Record, RunOptions};
+use vtrack_core::{simulate_lockstep, Config, Record, RunOptions};
 use vtrack_io::run_dir;
 
 /// A committed case: its inputs, status and outputs.
@@ -126,6 +126,10 @@ pub struct Options {
     pub write_tables: bool,
     /// Raised to stop after the running cases.
     pub stop: Arc<AtomicBool>,
+    /// Cases a worker runs together in lockstep (`vtrack_core::simulate_lockstep`): those
+    /// on one track and time step share each step's banded sweep, with the same results as
+    /// one at a time. 1 runs them one at a time.
+    pub lockstep: usize,
 }
 
 impl Default for Options {
@@ -136,6 +140,7 @@ impl Default for Options {
             indices: None,
             write_tables: true,
             stop: Arc::new(AtomicBool::new(false)),
+            lockstep: vtrack_core::lockstep::LANES,
         }
     }
 }
@@ -224,7 +229,11 @@ pub fn run(
     let failed = AtomicUsize::new(0);
     let first_error: Mutex<Option<String>> = Mutex::new(None);
     let t0 = Instant::now();
-    let jobs = options.jobs.max(1).min(todo.len().max(1));
+    // Batches of `lockstep` cases in plan order (neighbours in the plan usually share the
+    // track and time step, so their runs share each step's sweep).
+    let per_batch = options.lockstep.max(1);
+    let batches = todo.len().div_ceil(per_batch);
+    let jobs = options.jobs.max(1).min(batches.max(1));
     let workers_left = AtomicUsize::new(jobs);
     std::thread::scope(|scope| {
         for _ in 0..jobs {
@@ -234,20 +243,26 @@ pub fn run(
                         break;
                     }
                     let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&i) = todo.get(k) else { break };
-                    let row = run_one(sweep, i, dir);
-                    if row.status != "ok" {
-                        failed.fetch_add(1, Ordering::Relaxed);
-                    }
-                    let name = case_file(row.index, &row.id);
-                    let text = serde_json::to_string_pretty(&row).unwrap_or_default();
-                    if let Err(e) = run_dir::write_atomic(&cases_dir, &name, text.as_bytes()) {
-                        let mut fe = first_error.lock().unwrap_or_else(|p| p.into_inner());
-                        fe.get_or_insert(e.to_string());
-                        options.stop.store(true, Ordering::Relaxed);
+                    if k >= batches {
                         break;
                     }
-                    done.fetch_add(1, Ordering::Relaxed);
+                    let batch = &todo[k * per_batch..((k + 1) * per_batch).min(todo.len())];
+                    let mut commit = |row: Row| {
+                        if row.status != "ok" {
+                            failed.fetch_add(1, Ordering::Relaxed);
+                        }
+                        let name = case_file(row.index, &row.id);
+                        let text = serde_json::to_string_pretty(&row).unwrap_or_default();
+                        if let Err(e) = run_dir::write_atomic(&cases_dir, &name, text.as_bytes()) {
+                            let mut fe = first_error.lock().unwrap_or_else(|p| p.into_inner());
+                            fe.get_or_insert(e.to_string());
+                            options.stop.store(true, Ordering::Relaxed);
+                            return false;
+                        }
+                        done.fetch_add(1, Ordering::Relaxed);
+                        true
+                    };
+                    run_batch(sweep, batch, dir, &options.stop, &mut commit);
                 }
                 workers_left.fetch_sub(1, Ordering::Relaxed);
             });
@@ -291,71 +306,138 @@ fn first_impact(s: &vtrack_core::results::Summary) -> Option<&vtrack_core::resul
         .min_by(|a, b| a.time_s.total_cmp(&b.time_s))
 }
 
-/// Runs case `i` of the sweep (placing its peak when asked) and returns its row.
-pub fn run_one(sweep: &Sweep, i: usize, dir: &Path) -> Row {
-    let t0 = Instant::now();
-    let (spec, case) = match &sweep.cases[i] {
-        Ok(c) => (&c.spec, c),
-        Err((s, e)) => {
-            return Row {
-                index: s.index,
-                id: invalid_id(s),
-                status: "invalid".into(),
-                error: e.clone(),
-                inputs: s
-                    .values
-                    .iter()
-                    .map(|(k, v)| (k.clone(), v.into()))
-                    .collect(),
-                outputs: BTreeMap::new(),
-            }
-        }
-    };
-    let d = &sweep.definition;
-    let keep_all = d.keep == Keep::All;
-    let options = RunOptions {
-        record: if keep_all {
-            Record::Full
-        } else {
-            Record::Summary
-        },
-        label: Some(format!("sweep case {}", spec.index)),
-        ..RunOptions::default()
-    };
-    let mut current = case.clone();
-    let mut runs = 0;
-    // Placing the peak: a coarse pilot run measures where the peak lands relative to the
-    // flat's geometric placement, and the case is shifted by that offset before its own run
-    // (the loop below corrects once more if the offset still exceeds 1 % of a bay).
-    if let (Mode::Impact, ImpactPosition::Peak, Some(p)) =
-        (d.mode, d.impact_position, current.placement)
-    {
-        let mut pilot = current.config.config().clone();
-        pilot.simulation.time_step = pilot.simulation.time_step.max(PILOT_TIME_STEP);
-        pilot.contact.points = pilot.contact.points.min(PILOT_POINTS);
-        let pilot_options = RunOptions {
-            record: Record::Summary,
-            ..RunOptions::default()
+/// Which run a case needs next.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Stage {
+    /// The coarse pilot that places the peak (impact mode, `impact_position = "peak"`).
+    Pilot,
+    /// The case's own run (repeated, shifted, while the peak misses its place).
+    Main,
+}
+
+/// A case of a batch, as the runs it needs one after another — a pilot, its own run, the
+/// corrections of the peak's placement — so that the cases of a batch make each of their
+/// runs together, in lockstep (`vtrack_core::simulate_lockstep`).
+struct CaseRuns<'s> {
+    sweep: &'s Sweep,
+    /// The prepared case (None for an invalid one, whose row is ready at once).
+    case: Option<&'s Case>,
+    /// The case as it runs now (its start shifted by the placement).
+    current: Option<Case>,
+    stage: Stage,
+    runs: usize,
+    row: Option<Row>,
+    t0: Instant,
+}
+
+impl<'s> CaseRuns<'s> {
+    fn new(sweep: &'s Sweep, i: usize) -> Self {
+        let d = &sweep.definition;
+        let mut c = CaseRuns {
+            sweep,
+            case: None,
+            current: None,
+            stage: Stage::Main,
+            runs: 0,
+            row: None,
+            t0: Instant::now(),
         };
-        if let Ok(v) = pilot.validate() {
-            runs += 1;
-            let r = simulate(&v, &pilot_options, &mut vtrack_core::observer::Silent);
-            if let Some(big) = r.as_ref().ok().and_then(|r| first_impact(&r.summary)) {
-                let mut cfg = current.config.config().clone();
-                let x0 = cfg.vehicle.start_position.unwrap_or(0.0);
-                cfg.vehicle.start_position = Some(x0 - (big.x_m - p.target_x));
-                if let Ok(v) = cfg.validate() {
-                    current.config = v;
+        match &sweep.cases[i] {
+            Ok(case) => {
+                c.case = Some(case);
+                c.current = Some(case.clone());
+                if let (Mode::Impact, ImpactPosition::Peak, Some(_)) =
+                    (d.mode, d.impact_position, case.placement)
+                {
+                    c.stage = Stage::Pilot;
                 }
             }
+            Err((s, e)) => {
+                c.row = Some(Row {
+                    index: s.index,
+                    id: invalid_id(s),
+                    status: "invalid".into(),
+                    error: e.clone(),
+                    inputs: inputs(s),
+                    outputs: BTreeMap::new(),
+                })
+            }
         }
+        c
     }
-    let result = loop {
-        runs += 1;
-        let mut rec = Recorder::default();
-        let r = match simulate(&current.config, &options, &mut rec) {
+
+    /// The configuration and options of the run this case needs next (None once its row is
+    /// made).
+    fn next_run(&mut self) -> Option<(vtrack_core::Valid, RunOptions)> {
+        if self.row.is_some() {
+            return None;
+        }
+        let current = self.current.as_ref()?;
+        if self.stage == Stage::Pilot {
+            // Placing the peak: a coarse pilot run measures where the peak lands relative to
+            // the flat's geometric placement, and the case is shifted by that offset before
+            // its own run (`take` corrects once more if it still misses by 1 % of a bay).
+            let mut pilot = current.config.config().clone();
+            pilot.simulation.time_step = pilot.simulation.time_step.max(PILOT_TIME_STEP);
+            pilot.contact.points = pilot.contact.points.min(PILOT_POINTS);
+            match pilot.validate() {
+                Ok(v) => {
+                    let options = RunOptions {
+                        record: Record::Summary,
+                        ..RunOptions::default()
+                    };
+                    return Some((v, options));
+                }
+                Err(_) => self.stage = Stage::Main,
+            }
+        }
+        let keep_all = self.sweep.definition.keep == Keep::All;
+        let options = RunOptions {
+            record: if keep_all {
+                Record::Full
+            } else {
+                Record::Summary
+            },
+            label: Some(format!("sweep case {}", current.spec.index)),
+            ..RunOptions::default()
+        };
+        Some((current.config.clone(), options))
+    }
+
+    /// Takes the outcome of the run `next_run` asked for; makes the row when the case is
+    /// done.
+    fn take(
+        &mut self,
+        outcome: Result<vtrack_core::RunResults, vtrack_core::RunError>,
+        rec: Recorder,
+        dir: &Path,
+    ) {
+        self.runs += 1;
+        let d = &self.sweep.definition;
+        let (Some(case), Some(current)) = (self.case, self.current.as_mut()) else {
+            return;
+        };
+        let shift_start = |current: &mut Case, off: f64| {
+            let mut cfg = current.config.config().clone();
+            let x0 = cfg.vehicle.start_position.unwrap_or(0.0);
+            cfg.vehicle.start_position = Some(x0 - off);
+            cfg.validate().map(|v| current.config = v)
+        };
+        if self.stage == Stage::Pilot {
+            self.stage = Stage::Main;
+            let placed = current.placement;
+            if let (Some(p), Some(big)) = (
+                placed,
+                outcome.as_ref().ok().and_then(|r| first_impact(&r.summary)),
+            ) {
+                // An invalid shifted case keeps its geometric placement.
+                let _ = shift_start(current, big.x_m - p.target_x);
+            }
+            return;
+        }
+        let r = match outcome {
             Ok(r) => r,
-            Err(e) => break Err(e.to_string()),
+            Err(e) => return self.fail(e.to_string()),
         };
         // Place the peak: shift the run by the measured offset of the largest impact.
         let shift = match (
@@ -364,57 +446,108 @@ pub fn run_one(sweep: &Sweep, i: usize, dir: &Path) -> Row {
             current.placement,
             first_impact(&r.summary),
         ) {
-            (Mode::Impact, ImpactPosition::Peak, Some(p), Some(big)) if runs < 4 => {
+            (Mode::Impact, ImpactPosition::Peak, Some(p), Some(big)) if self.runs < 4 => {
                 let a = current.config.track.sleeper_spacing;
                 let off = big.x_m - p.target_x;
                 (off.abs() > 0.01 * a).then_some(off)
             }
             _ => None,
         };
-        match shift {
-            Some(off) => {
-                let mut cfg = current.config.config().clone();
-                let x0 = cfg.vehicle.start_position.unwrap_or(0.0);
-                cfg.vehicle.start_position = Some(x0 - off);
-                match cfg.validate() {
-                    Ok(v) => current.config = v,
-                    Err(e) => break Err(e.to_string()),
-                }
+        if let Some(off) = shift {
+            if let Err(e) = shift_start(current, off) {
+                self.fail(e.to_string());
             }
-            None => break Ok((r, rec)),
+            return;
         }
-    };
-    let inputs = spec
-        .values
+        if d.keep == Keep::All {
+            let folder = dir.join(CASES).join(&case.id);
+            let toml = vtrack_io::load::commented_toml(&current.config, "sweep case");
+            let _ = run_dir::begin(&folder).and_then(|_| {
+                run_dir::write_results(&folder, &r, &toml, run_dir::TableFormat::Csv)
+            });
+        }
+        self.row = Some(Row {
+            index: case.spec.index,
+            id: case.id.clone(),
+            status: "ok".into(),
+            error: String::new(),
+            inputs: inputs(&case.spec),
+            outputs: outputs(
+                current,
+                &r,
+                &rec,
+                self.runs,
+                self.t0.elapsed().as_secs_f64(),
+            ),
+        });
+    }
+
+    fn fail(&mut self, error: String) {
+        if let Some(case) = self.case {
+            self.row = Some(Row {
+                index: case.spec.index,
+                id: case.id.clone(),
+                status: "failed".into(),
+                error,
+                inputs: inputs(&case.spec),
+                outputs: BTreeMap::new(),
+            });
+        }
+    }
+}
+
+fn inputs(s: &CaseSpec) -> Vec<(String, Input)> {
+    s.values
         .iter()
         .map(|(k, v)| (k.clone(), v.into()))
-        .collect();
-    match result {
-        Ok((r, rec)) => {
-            if keep_all {
-                let folder = dir.join(CASES).join(&case.id);
-                let toml = vtrack_io::load::commented_toml(&current.config, "sweep case");
-                let _ = run_dir::begin(&folder).and_then(|_| {
-                    run_dir::write_results(&folder, &r, &toml, run_dir::TableFormat::Csv)
-                });
-            }
-            Row {
-                index: spec.index,
-                id: case.id.clone(),
-                status: "ok".into(),
-                error: String::new(),
-                inputs,
-                outputs: outputs(&current, &r, &rec, runs, t0.elapsed().as_secs_f64()),
+        .collect()
+}
+
+/// Runs the cases `batch` of the sweep (placing their peaks when asked), each round of their
+/// runs in lockstep, handing each finished row to `commit` as soon as its case is done.
+/// Returns early (the unfinished cases uncommitted) when `stop` is raised or `commit`
+/// returns false.
+pub fn run_batch(
+    sweep: &Sweep,
+    batch: &[usize],
+    dir: &Path,
+    stop: &AtomicBool,
+    commit: &mut dyn FnMut(Row) -> bool,
+) {
+    let mut cases: Vec<CaseRuns> = batch.iter().map(|&i| CaseRuns::new(sweep, i)).collect();
+    loop {
+        for c in &mut cases {
+            if let Some(row) = c.row.take() {
+                c.current = None;
+                if !commit(row) {
+                    return;
+                }
             }
         }
-        Err(e) => Row {
-            index: spec.index,
-            id: case.id.clone(),
-            status: "failed".into(),
-            error: e,
-            inputs,
-            outputs: BTreeMap::new(),
-        },
+        if stop.load(Ordering::Relaxed) {
+            return;
+        }
+        let wanted: Vec<(usize, vtrack_core::Valid, RunOptions)> = cases
+            .iter_mut()
+            .enumerate()
+            .filter_map(|(k, c)| c.next_run().map(|(v, o)| (k, v, o)))
+            .collect();
+        if wanted.is_empty() {
+            return;
+        }
+        let mut recorders: Vec<Recorder> = wanted.iter().map(|_| Recorder::default()).collect();
+        let outcomes = {
+            let runs: Vec<(&vtrack_core::Valid, &RunOptions)> =
+                wanted.iter().map(|(_, v, o)| (v, o)).collect();
+            let mut observers: Vec<&mut dyn vtrack_core::Observer> = recorders
+                .iter_mut()
+                .map(|r| r as &mut dyn vtrack_core::Observer)
+                .collect();
+            simulate_lockstep(&runs, &mut observers)
+        };
+        for (((k, _, _), outcome), rec) in wanted.iter().zip(outcomes).zip(recorders) {
+            cases[*k].take(outcome, rec, dir);
+        }
     }
 }
 

@@ -153,6 +153,10 @@ pub const OUTPUTS: &[(&str, &str)] = &[
     ("refactorisations", "factorisations of the system matrix"),
     ("steps", "time steps"),
     (
+        "lockstep_steps",
+        "time steps whose banded sweep was shared with other cases (lockstep)",
+    ),
+    (
         "placement_runs",
         "runs to place the peak at the requested bay fraction",
     ),
@@ -304,6 +308,7 @@ pub fn outputs(
         ("newton_iterations_max", v(s.newton_iterations_max as f64)),
         ("refactorisations", v(s.refactorisations as f64)),
         ("steps", v(s.steps as f64)),
+        ("lockstep_steps", v(s.lockstep_steps as f64)),
         ("placement_runs", v(runs as f64)),
         ("wall_time_s", v(wall)),
     ];
