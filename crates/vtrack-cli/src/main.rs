@@ -160,6 +160,10 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         jobs: Option<usize>,
+        /// Cases a worker steps together (default 4; 1: one at a time). Cases on one track and
+        /// time step share each step's banded sweep; the results are the same to the bit.
+        #[arg(long, value_name = "N")]
+        lockstep: Option<usize>,
         /// Run only part K of N (e.g. 2/4) into its own folder; join with `vtrack sweep merge`.
         #[arg(long, value_name = "K/N")]
         shard: Option<String>,
@@ -276,8 +280,9 @@ fn command() -> ExitCode {
             list,
             out,
             jobs,
+            lockstep,
             shard,
-        } => run_sweep(action, file, preset, list, out, jobs, shard),
+        } => run_sweep(action, file, preset, list, out, jobs, lockstep, shard),
         Command::Compare { dirs, labels, out } => {
             match compare::run(&dirs, labels.as_deref(), &out) {
                 Ok(text) => {
@@ -584,6 +589,8 @@ fn print_detector(d: &vtrack_wayside::detector::Detector, r: &RunResults) {
     }
 }
 
+// One argument per flag of `vtrack sweep`, as clap parsed them.
+#[allow(clippy::too_many_arguments)]
 fn run_sweep(
     action: Option<SweepAction>,
     file: Option<PathBuf>,
@@ -591,6 +598,7 @@ fn run_sweep(
     list: bool,
     out: Option<PathBuf>,
     jobs: Option<usize>,
+    lockstep: Option<usize>,
     shard: Option<String>,
 ) -> ExitCode {
     if list {
@@ -598,6 +606,12 @@ fn run_sweep(
             outln!("{name:<20} {description}");
         }
         return ExitCode::SUCCESS;
+    }
+    if lockstep == Some(0) {
+        return fail(
+            EXIT_USAGE,
+            "--lockstep 0: allowed 1 or more (cases a worker steps together; 1 = one at a time)",
+        );
     }
     if let Some(SweepAction::Merge { dirs, out }) = action {
         let text = match std::fs::read_to_string(dirs[0].join("sweep.toml")) {
@@ -665,7 +679,8 @@ fn run_sweep(
         None => PathBuf::from("vtrack-sweep"),
     });
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    match sweep::run(&s, &out, jobs, shard, stop_flag()) {
+    let lockstep = lockstep.unwrap_or(vtrack_core::lockstep::LANES);
+    match sweep::run(&s, &out, jobs, lockstep, shard, stop_flag()) {
         Ok((text, stopped)) => {
             out!("{text}");
             if stopped {

@@ -98,11 +98,13 @@ pub fn run(
     sweep: &Sweep,
     out: &Path,
     jobs: usize,
+    lockstep: usize,
     shard: Option<(usize, usize)>,
     stop: Arc<AtomicBool>,
 ) -> Result<(String, bool), String> {
     let options = Options {
         jobs,
+        lockstep,
         shard,
         stop,
         ..Options::default()

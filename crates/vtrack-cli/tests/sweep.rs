@@ -1,5 +1,6 @@
 //! `vtrack sweep` end to end: the table, resuming after SIGKILL without recomputing, a failing
-//! case recorded, shards merged into the whole, and `--jobs 1` equal to `--jobs 2`.
+//! case recorded, shards merged into the whole, `--jobs 1` equal to `--jobs 2` and
+//! `--lockstep 1` (one case at a time) equal to the default four in lockstep.
 
 mod common;
 use common::{ok, scratch, vtrack};
@@ -21,18 +22,21 @@ key = "flat.length_mm"
 values = [60, 100]
 "#;
 
-/// The table without the wall-time column (the one output that differs between runs).
+/// The table without its two bookkeeping columns, the wall time and the steps shared in
+/// lockstep (the outputs that depend on how the cases were run, not on the cases).
 fn table(dir: &Path) -> Vec<String> {
     let text = std::fs::read_to_string(dir.join("cases.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let wall = header.iter().position(|h| *h == "wall_time_s").unwrap();
+    let n = header.len();
+    assert_eq!(&header[n - 2..], ["wall_time_s", "lockstep_steps"]);
     text.lines()
         .map(|l| {
-            // Errors are quoted and may hold commas: compare whole lines minus the wall time
-            // by cutting the last field (wall_time_s is the last column).
-            assert_eq!(wall, header.len() - 1);
-            l.rsplit_once(',').map_or(l, |x| x.0).to_string()
+            // Errors are quoted and may hold commas: compare whole lines minus the last two
+            // fields.
+            let mut parts = l.rsplitn(3, ',');
+            let (_, _) = (parts.next(), parts.next());
+            parts.next().unwrap_or(l).to_string()
         })
         .collect()
 }
@@ -115,6 +119,15 @@ fn a_sweep_writes_one_row_per_case_and_records_the_failing_one() {
         &d,
     ));
     assert_eq!(table(&d.join("a")), table(&d.join("b")));
+    // One case at a time instead of four in lockstep: the same table, bit for bit.
+    ok(&vtrack(
+        &["sweep", "s.toml", "--out", "c", "--lockstep", "1"],
+        &d,
+    ));
+    assert_eq!(table(&d.join("a")), table(&d.join("c")));
+    let zero = vtrack(&["sweep", "s.toml", "--out", "z", "--lockstep", "0"], &d);
+    assert_eq!(zero.status.code(), Some(1), "usage error");
+    assert!(String::from_utf8_lossy(&zero.stderr).contains("--lockstep 0: allowed 1 or more"));
     // Shards merged equal the whole.
     ok(&vtrack(
         &["sweep", "s.toml", "--shard", "1/2", "--out", "p1"],

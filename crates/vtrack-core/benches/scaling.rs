@@ -141,7 +141,7 @@ fn main() {
 
     // Elements per bay.
     let mut rows = vec![];
-    for e in [2, 4, 7, 14, 28] {
+    for e in [1, 2, 4, 7, 14, 28] {
         let mut c = presets::zygiene2015();
         c.rail.elements_per_bay = e;
         rows.push(measure(&format!("{e} elements/bay"), c, steps, &mut yard));
@@ -152,14 +152,6 @@ fn main() {
         "DOFs",
         &rows,
         &work,
-    );
-    // One element per bay (0.5 m elements under a 0.14 m window) is outside the line: the
-    // rail-rise bound behind the contact's candidate points grows with the element length.
-    let mut c = presets::zygiene2015();
-    c.rail.elements_per_bay = 1;
-    print_rows(
-        "rail mesh, one element per bay (not a linear-cost row)",
-        &[measure("1 element/bay", c, steps, &mut yard)],
     );
 
     // Contact points.

@@ -153,14 +153,14 @@ pub const OUTPUTS: &[(&str, &str)] = &[
     ("refactorisations", "factorisations of the system matrix"),
     ("steps", "time steps"),
     (
-        "lockstep_steps",
-        "time steps whose banded sweep was shared with other cases (lockstep)",
-    ),
-    (
         "placement_runs",
         "runs to place the peak at the requested bay fraction",
     ),
     ("wall_time_s", "wall time of the case"),
+    (
+        "lockstep_steps",
+        "time steps whose banded sweep was shared with other cases (lockstep)",
+    ),
 ];
 
 /// The shipped KAM calibration, parsed once per process.
@@ -308,9 +308,9 @@ pub fn outputs(
         ("newton_iterations_max", v(s.newton_iterations_max as f64)),
         ("refactorisations", v(s.refactorisations as f64)),
         ("steps", v(s.steps as f64)),
-        ("lockstep_steps", v(s.lockstep_steps as f64)),
         ("placement_runs", v(runs as f64)),
         ("wall_time_s", v(wall)),
+        ("lockstep_steps", v(s.lockstep_steps as f64)),
     ];
     debug_assert_eq!(pairs.len(), OUTPUTS.len());
     pairs

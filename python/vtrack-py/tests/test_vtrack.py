@@ -80,8 +80,12 @@ def test_config_is_a_plain_dict_that_runs_back():
     assert vtrack.validate(c)["vehicle"]["speed_kmh"] == 60.0
 
 
+# Outputs that depend on how the cases ran (wall time, steps shared in lockstep), not on them.
+BOOKKEEPING = ["wall_time_s", "lockstep_steps"]
+
+
 def _table(path: Path) -> pd.DataFrame:
-    return pd.read_csv(path).drop(columns=["wall_time_s"])
+    return pd.read_csv(path).drop(columns=BOOKKEEPING)
 
 
 def test_a_dask_local_cluster_sweep_equals_the_cli_sweep(tmp_path, vtrack_bin):
@@ -97,7 +101,7 @@ def test_a_dask_local_cluster_sweep_equals_the_cli_sweep(tmp_path, vtrack_bin):
     pd.testing.assert_frame_equal(_table(tmp_path / "dask/cases.csv"), _table(tmp_path / "cli/cases.csv"))
     # vtrack.sweep (threads, no Dask) gives the same table.
     t = vtrack.sweep("smoke", jobs=2, out=tmp_path / "py")
-    pd.testing.assert_frame_equal(t.drop(columns=["wall_time_s"]), _table(tmp_path / "cli/cases.csv"))
+    pd.testing.assert_frame_equal(t.drop(columns=BOOKKEEPING), _table(tmp_path / "cli/cases.csv"))
 
 
 KILL_SWEEP = """
