@@ -144,7 +144,13 @@ fn main() {
     for e in [1, 2, 4, 7, 14, 28] {
         let mut c = presets::zygiene2015();
         c.rail.elements_per_bay = e;
-        rows.push(measure(&format!("{e} elements/bay"), c, steps, &mut yard));
+        let plural = if e == 1 { "" } else { "s" };
+        rows.push(measure(
+            &format!("{e} element{plural}/bay"),
+            c,
+            steps,
+            &mut yard,
+        ));
     }
     let work: Vec<f64> = rows.iter().map(|r| r.dofs as f64).collect();
     print_group(

@@ -283,11 +283,13 @@ fn sweep_committed(out: PathBuf) -> Vec<String> {
     v
 }
 
-/// Runs a sweep (or the cases `indices` of it) into `out` on `jobs` threads without the GIL;
+/// Runs a sweep (or the cases `indices` of it) into `out` on `jobs` threads without the GIL,
+/// each thread stepping `lockstep` cases together (1: one at a time; the same results);
 /// `write_tables` assembles cases.csv/parquet at the end. Returns (run now, resumed, failed,
 /// stopped).
 #[pyfunction]
-#[pyo3(signature = (definition_toml, base_dir, out, jobs, indices=None, write_tables=true))]
+#[pyo3(signature = (definition_toml, base_dir, out, jobs, indices=None, write_tables=true, lockstep=4))]
+#[allow(clippy::too_many_arguments)]
 fn sweep_run(
     py: Python<'_>,
     definition_toml: &str,
@@ -296,13 +298,20 @@ fn sweep_run(
     jobs: usize,
     indices: Option<Vec<usize>>,
     write_tables: bool,
+    lockstep: usize,
 ) -> PyResult<(usize, usize, usize, bool)> {
+    if lockstep == 0 {
+        return Err(PyValueError::new_err(
+            "lockstep = 0: allowed 1 or more (cases a thread steps together; 1 = one at a time)",
+        ));
+    }
     let s = sweep_of(py, definition_toml, base_dir)?;
     let stop = Arc::new(AtomicBool::new(false));
     let options = vtrack_sweep::Options {
         jobs: jobs.max(1),
         indices,
         write_tables,
+        lockstep,
         stop: stop.clone(),
         ..vtrack_sweep::Options::default()
     };

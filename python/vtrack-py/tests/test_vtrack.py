@@ -102,6 +102,12 @@ def test_a_dask_local_cluster_sweep_equals_the_cli_sweep(tmp_path, vtrack_bin):
     # vtrack.sweep (threads, no Dask) gives the same table.
     t = vtrack.sweep("smoke", jobs=2, out=tmp_path / "py")
     pd.testing.assert_frame_equal(t.drop(columns=BOOKKEEPING), _table(tmp_path / "cli/cases.csv"))
+    # One case at a time: the same table; lockstep 0 is refused.
+    t1 = vtrack.sweep("smoke", jobs=1, out=tmp_path / "py1", lockstep=1)
+    assert (t1["lockstep_steps"] == 0).all() and (t["lockstep_steps"] > 0).any()
+    pd.testing.assert_frame_equal(t1.drop(columns=BOOKKEEPING), t.drop(columns=BOOKKEEPING))
+    with pytest.raises(ValueError, match="lockstep = 0"):
+        vtrack.sweep("smoke", out=tmp_path / "py0", lockstep=0)
 
 
 KILL_SWEEP = """

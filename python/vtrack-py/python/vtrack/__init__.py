@@ -188,12 +188,13 @@ def _to_toml(d: Mapping[str, Any]) -> str:
 
 
 def sweep(definition: Union[str, Mapping[str, Any], os.PathLike], jobs: Optional[int] = None,
-          out: Union[str, os.PathLike] = "vtrack-sweep") -> pd.DataFrame:
+          out: Union[str, os.PathLike] = "vtrack-sweep", lockstep: int = 4) -> pd.DataFrame:
     """Runs a sweep (preset name, TOML file or text, or a dict with an ``axis`` list) into
-    ``out`` as `vtrack sweep` does — resumable, each case committed as it ends — and returns
+    ``out`` as `vtrack sweep` does — resumable, each case committed as it ends, ``lockstep``
+    cases stepped together on each thread (1: one at a time; the same results) — and returns
     the cases table (the CLI's cases.parquet)."""
     text, base = _definition(definition)
-    _vtrack.sweep_run(text, base, Path(out), jobs or os.cpu_count() or 1)
+    _vtrack.sweep_run(text, base, Path(out), jobs or os.cpu_count() or 1, lockstep=lockstep)
     return pd.read_csv(Path(out) / "cases.csv")
 
 
