@@ -2,13 +2,14 @@
 //! get one at a time: the summary, every time-series row and every pad force, for a mix of
 //! cases that share a track (five, so one sweep of four and one alone), a case on another
 //! track, a case whose hanging sleeper changes its support base state (refactorisation and
-//! reclassification inside the loop), a shorter case, and a case its observer stops.
+//! reclassification inside the loop), a shorter case, a case its observer stops and one that
+//! diverges inside the loop.
 
 use vtrack_core::config::{SleeperOverride, WheelDefect};
 use vtrack_core::observer::Silent;
 use vtrack_core::{
-    presets, simulate, simulate_lockstep, Config, Flow, Observer, RunOptions, RunResults, Step,
-    Valid,
+    presets, simulate, simulate_lockstep, Config, Flow, Observer, RunError, RunOptions, RunResults,
+    Step, Valid,
 };
 
 fn case(speed_kmh: f64, flat_length: f64) -> Config {
@@ -103,32 +104,50 @@ fn cases_in_lockstep_get_the_bits_of_cases_run_alone() {
     // A case its observer stops after 700 steps.
     cfgs.push(case(50.0, 0.10));
     let stopped = cfgs.len() - 1;
+    // A case on the shared track that diverges inside the loop, at the flat's impact (three
+    // Newton iterations cannot reach 1e-19 m there; statics and the rolling before can): it
+    // ends with its error, the others go on.
+    let mut failing = case(65.0, 0.10);
+    failing.simulation.newton_tolerance = 1e-19;
+    failing.simulation.max_newton_iterations = 3;
+    cfgs.push(failing);
+    let failed = cfgs.len() - 1;
 
     let valid: Vec<Valid> = cfgs.iter().map(|c| c.validate().unwrap()).collect();
     let options = RunOptions::default();
-    let alone: Vec<RunResults> = valid
+    let alone: Vec<Result<RunResults, RunError>> = valid
         .iter()
         .enumerate()
         .map(|(i, v)| {
             if i == stopped {
-                simulate(v, &options, &mut StopAfter(700)).unwrap()
+                simulate(v, &options, &mut StopAfter(700))
             } else {
-                simulate(v, &options, &mut Silent).unwrap()
+                simulate(v, &options, &mut Silent)
             }
         })
         .collect();
 
     let cases: Vec<(&Valid, &RunOptions)> = valid.iter().map(|v| (v, &options)).collect();
-    let mut silents: Vec<Silent> = (0..valid.len() - 1).map(|_| Silent).collect();
+    let mut silents: Vec<Silent> = (0..valid.len()).map(|_| Silent).collect();
     let mut stop = StopAfter(700);
     let mut observers: Vec<&mut dyn Observer> =
         silents.iter_mut().map(|s| s as &mut dyn Observer).collect();
-    observers.push(&mut stop);
-    let together: Vec<RunResults> = simulate_lockstep(&cases, &mut observers)
-        .into_iter()
-        .map(|r| r.unwrap())
-        .collect();
+    observers[stopped] = &mut stop;
+    let together = simulate_lockstep(&cases, &mut observers);
 
+    // The failing case fails the same way, at the same step.
+    let (Err(a), Err(b)) = (&alone[failed], &together[failed]) else {
+        panic!("case {failed} should diverge alone and in lockstep");
+    };
+    assert_eq!(a.to_string(), b.to_string());
+    assert!(
+        matches!(b, RunError::Diverged { step, .. } if *step > 100),
+        "{b}"
+    );
+    let alone: Vec<RunResults> = alone.into_iter().filter_map(Result::ok).collect();
+    let together: Vec<RunResults> = together.into_iter().filter_map(Result::ok).collect();
+    assert_eq!(alone.len(), valid.len() - 1);
+    assert_eq!(together.len(), valid.len() - 1);
     for (i, (a, b)) in alone.iter().zip(&together).enumerate() {
         assert_same_bits(a, b, &format!("case {i}"));
     }
