@@ -453,6 +453,36 @@ fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
     }
 }
 
+/// `$s.$kernel::<W, B> $args` for the pair band's row width W (2, 4, …, 12) and the factor's
+/// half-bandwidth B (1 … 10): the instances of a fused kernel, one compiled per pair.
+#[cfg(target_arch = "x86_64")]
+macro_rules! fused_instance {
+    ($s:ident, $width:expr, $kernel:ident, $args:tt) => {
+        match $width {
+            2 => fused_instance!(@band $s, $kernel, 2, $args),
+            4 => fused_instance!(@band $s, $kernel, 4, $args),
+            6 => fused_instance!(@band $s, $kernel, 6, $args),
+            8 => fused_instance!(@band $s, $kernel, 8, $args),
+            10 => fused_instance!(@band $s, $kernel, 10, $args),
+            _ => fused_instance!(@band $s, $kernel, 12, $args),
+        }
+    };
+    (@band $s:ident, $kernel:ident, $w:literal, $args:tt) => {
+        match $s.b {
+            1 => $s.$kernel::<$w, 1> $args,
+            2 => $s.$kernel::<$w, 2> $args,
+            3 => $s.$kernel::<$w, 3> $args,
+            4 => $s.$kernel::<$w, 4> $args,
+            5 => $s.$kernel::<$w, 5> $args,
+            6 => $s.$kernel::<$w, 6> $args,
+            7 => $s.$kernel::<$w, 7> $args,
+            8 => $s.$kernel::<$w, 8> $args,
+            9 => $s.$kernel::<$w, 9> $args,
+            _ => $s.$kernel::<$w, 10> $args,
+        }
+    };
+}
+
 /// Error of a factorisation: the matrix is not positive definite at `row`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NotPositiveDefinite {
@@ -592,33 +622,8 @@ impl BandLdlt {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn solve_product_avx2(&self, p: &PairBand, xz: &[f64], f: &[f64], y: &mut [f64]) {
-        macro_rules! by_band {
-            ($w:literal) => {
-                // SAFETY: the caller's guarantees.
-                unsafe {
-                    match self.b {
-                        1 => self.solve_product_fused::<$w, 1>(p, xz, f, y),
-                        2 => self.solve_product_fused::<$w, 2>(p, xz, f, y),
-                        3 => self.solve_product_fused::<$w, 3>(p, xz, f, y),
-                        4 => self.solve_product_fused::<$w, 4>(p, xz, f, y),
-                        5 => self.solve_product_fused::<$w, 5>(p, xz, f, y),
-                        6 => self.solve_product_fused::<$w, 6>(p, xz, f, y),
-                        7 => self.solve_product_fused::<$w, 7>(p, xz, f, y),
-                        8 => self.solve_product_fused::<$w, 8>(p, xz, f, y),
-                        9 => self.solve_product_fused::<$w, 9>(p, xz, f, y),
-                        _ => self.solve_product_fused::<$w, 10>(p, xz, f, y),
-                    }
-                }
-            };
-        }
-        match p.width {
-            2 => by_band!(2),
-            4 => by_band!(4),
-            6 => by_band!(6),
-            8 => by_band!(8),
-            10 => by_band!(10),
-            _ => by_band!(12),
-        }
+        // SAFETY: the caller's guarantees.
+        unsafe { fused_instance!(self, p.width, solve_product_fused, (p, xz, f, y)) }
     }
 
     /// One (row width, half-bandwidth) instance of [`BandLdlt::solve_product`], compiled on
@@ -715,32 +720,14 @@ impl BandLdlt {
         y: [&mut [f64]; 4],
         y4: &mut [f64],
     ) {
-        macro_rules! by_band {
-            ($w:literal) => {
-                // SAFETY: the caller's guarantees.
-                unsafe {
-                    match self.b {
-                        1 => self.solve_product_lanes_fused::<$w, 1>(p, xz, lanes, f, y, y4),
-                        2 => self.solve_product_lanes_fused::<$w, 2>(p, xz, lanes, f, y, y4),
-                        3 => self.solve_product_lanes_fused::<$w, 3>(p, xz, lanes, f, y, y4),
-                        4 => self.solve_product_lanes_fused::<$w, 4>(p, xz, lanes, f, y, y4),
-                        5 => self.solve_product_lanes_fused::<$w, 5>(p, xz, lanes, f, y, y4),
-                        6 => self.solve_product_lanes_fused::<$w, 6>(p, xz, lanes, f, y, y4),
-                        7 => self.solve_product_lanes_fused::<$w, 7>(p, xz, lanes, f, y, y4),
-                        8 => self.solve_product_lanes_fused::<$w, 8>(p, xz, lanes, f, y, y4),
-                        9 => self.solve_product_lanes_fused::<$w, 9>(p, xz, lanes, f, y, y4),
-                        _ => self.solve_product_lanes_fused::<$w, 10>(p, xz, lanes, f, y, y4),
-                    }
-                }
-            };
-        }
-        match p.width {
-            2 => by_band!(2),
-            4 => by_band!(4),
-            6 => by_band!(6),
-            8 => by_band!(8),
-            10 => by_band!(10),
-            _ => by_band!(12),
+        // SAFETY: the caller's guarantees.
+        unsafe {
+            fused_instance!(
+                self,
+                p.width,
+                solve_product_lanes_fused,
+                (p, xz, lanes, f, y, y4)
+            )
         }
     }
 
