@@ -593,6 +593,20 @@ impl BandLdlt {
         self.solve_with::<false>(x)
     }
 
+    /// Whether the fused kernels (`solve_product`, `solve_product_lanes`) have an instance for
+    /// this band and `p`'s row width on this CPU; asserts `p`'s storage is whole.
+    #[cfg(target_arch = "x86_64")]
+    fn fused_kernels_for(&self, p: &PairBand) -> bool {
+        let ok = (1..=10).contains(&self.b)
+            && matches!(p.width, 2 | 4 | 6 | 8 | 10 | 12)
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma");
+        if ok {
+            assert!(p.cols.len() == self.n * p.width && p.pairs.len() == self.n * p.width);
+        }
+        ok
+    }
+
     /// y = A⁻¹ (f + P xz) for a pair band P (`PairBand::mul_add_into`) — the right-hand side
     /// of a time step and its solve in one pass: each row of the product is made inside the
     /// forward sweep, where it overlaps the sweep's latency-bound recurrence instead of
@@ -602,14 +616,10 @@ impl BandLdlt {
         let n = self.n;
         assert!(p.n == n && xz.len() >= p.input_len() && f.len() >= n && y.len() >= n);
         #[cfg(target_arch = "x86_64")]
-        if (1..=10).contains(&self.b)
-            && matches!(p.width, 2 | 4 | 6 | 8 | 10 | 12)
-            && std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma")
-        {
-            assert!(p.cols.len() == n * p.width && p.pairs.len() == n * p.width);
-            // SAFETY: the CPU supports the features; the lengths are asserted above and every
-            // stored slot is 2j, j < n (`PairBand::refill`).
+        if self.fused_kernels_for(p) {
+            // SAFETY: `fused_kernels_for` checked the CPU's features and the pair band's
+            // storage; the lengths are asserted above and every stored slot is 2j, j < n
+            // (`PairBand::refill`).
             unsafe { self.solve_product_avx2(p, xz, f, y) };
             return;
         }
@@ -691,14 +701,10 @@ impl BandLdlt {
         assert!(xz.iter().all(|x| x.len() >= p.input_len()));
         assert!(y.iter().all(|y| y.len() >= n));
         #[cfg(target_arch = "x86_64")]
-        if (1..=10).contains(&self.b)
-            && matches!(p.width, 2 | 4 | 6 | 8 | 10 | 12)
-            && std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma")
-        {
-            assert!(p.cols.len() == n * p.width && p.pairs.len() == n * p.width);
-            // SAFETY: the CPU supports the features; the lengths are asserted above and every
-            // stored slot is 2j, j < n (`PairBand::refill`).
+        if self.fused_kernels_for(p) {
+            // SAFETY: `fused_kernels_for` checked the CPU's features and the pair band's
+            // storage; the lengths are asserted above and every stored slot is 2j, j < n
+            // (`PairBand::refill`).
             unsafe { self.solve_product_lanes_avx2(p, xz, lanes, f, y, y4) };
             return;
         }
