@@ -1,77 +1,136 @@
-//! Progress of a run on the terminal (the stop flag is the run entry's, `RunOptions::stop`).
+//! Progress on the terminal: the callback every long workflow of `vtrack-app` takes, drawn as
+//! a bar on stderr (on a terminal only, at most five times a second) and cleared at the end.
 
 use std::io::{IsTerminal, Write};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
-use vtrack_core::{Flow, Observer, RunEnd, RunStart, Step};
+use vtrack_app::Progress;
 
-/// Observer drawing a progress bar on stderr (only on a terminal, and not when quiet).
-pub struct Progress {
-    total_steps: usize,
-    duration: f64,
-    start: Instant,
-    last: Instant,
+/// A progress bar on stderr.
+pub struct Bar {
     tty: bool,
     quiet: bool,
+    state: Mutex<State>,
 }
 
-impl Progress {
-    pub fn new(total_steps: usize, duration: f64, quiet: bool) -> Self {
+struct State {
+    start: Instant,
+    last: Instant,
+    drawn: bool,
+}
+
+impl Bar {
+    /// A bar drawn on a terminal; `quiet` also silences the run's set-up line.
+    pub fn new(quiet: bool) -> Self {
         let now = Instant::now();
-        Self {
-            total_steps,
-            duration,
-            start: now,
-            last: now,
+        Bar {
             tty: std::io::stderr().is_terminal() && !quiet,
             quiet,
-        }
-    }
-}
-
-impl Observer for Progress {
-    fn start(&mut self, run: &RunStart<'_>) {
-        if !self.quiet {
-            let _ = writeln!(
-                std::io::stderr(),
-                "vtrack: {} DOFs, static equilibrium found",
-                run.model.n
-            );
-        }
-        self.start = Instant::now();
-    }
-
-    fn finish(&mut self, _end: RunEnd) {
-        if self.tty {
-            let _ = write!(std::io::stderr(), "\r\x1b[2K");
+            state: Mutex::new(State {
+                start: now,
+                last: now,
+                drawn: false,
+            }),
         }
     }
 
-    fn observe(&mut self, s: &Step<'_>) -> Flow {
-        if self.tty && s.index.is_multiple_of(256) {
-            let now = Instant::now();
-            if now - self.last >= Duration::from_millis(200) {
-                self.last = now;
-                let done = s.index as f64 / self.total_steps.max(1) as f64;
-                let el = (now - self.start).as_secs_f64();
-                let rate = s.index as f64 / el.max(1e-9);
-                let left =
-                    (self.total_steps - s.index.min(self.total_steps)) as f64 / rate.max(1e-9);
-                let w = 30;
-                let fill = (done * w as f64) as usize;
-                let _ = write!(
-                    std::io::stderr(),
-                    "\r[{}{}] t = {:.4}/{:.3} s  {:>7.0} steps/s  {:>5.1} s left  F = {:>6.1} kN ",
-                    "#".repeat(fill.min(w)),
-                    " ".repeat(w - fill.min(w)),
-                    s.time,
-                    self.duration,
-                    rate,
-                    left,
-                    s.contact_force / 1e3
-                );
+    /// The callback to hand to a workflow.
+    pub fn show(&self, p: &Progress<'_>) {
+        let Ok(mut s) = self.state.lock() else { return };
+        match *p {
+            Progress::RunStart { dofs } => {
+                if !self.quiet {
+                    errln!("vtrack: {dofs} DOFs, static equilibrium found");
+                }
+                s.start = Instant::now();
+            }
+            Progress::RunEnd | Progress::Done => {
+                if s.drawn {
+                    let _ = write!(std::io::stderr(), "\r\x1b[2K");
+                    s.drawn = false;
+                }
+            }
+            _ => {
+                if !self.tty {
+                    return;
+                }
+                let now = Instant::now();
+                if now - s.last < Duration::from_millis(200) {
+                    return;
+                }
+                s.last = now;
+                s.drawn = true;
+                let line = line(p, (now - s.start).as_secs_f64());
+                let _ = write!(std::io::stderr(), "\r{line}");
                 let _ = std::io::stderr().flush();
             }
         }
-        Flow::Continue
+    }
+}
+
+fn bar(fraction: f64) -> String {
+    let w = 30;
+    let fill = ((fraction.clamp(0.0, 1.0) * w as f64) as usize).min(w);
+    format!("[{}{}]", "#".repeat(fill), " ".repeat(w - fill))
+}
+
+/// The bar's line for one event, `el` seconds after the start.
+fn line(p: &Progress<'_>, el: f64) -> String {
+    match *p {
+        Progress::Step {
+            index,
+            steps,
+            time_s,
+            duration_s,
+            contact_force_n,
+        } => {
+            let done = index as f64 / steps.max(1) as f64;
+            let rate = index as f64 / el.max(1e-9);
+            let left = (steps - index.min(steps)) as f64 / rate.max(1e-9);
+            format!(
+                "{} t = {time_s:.4}/{duration_s:.3} s  {rate:>7.0} steps/s  {left:>5.1} s left  F = {:>6.1} kN ",
+                bar(done),
+                contact_force_n / 1e3
+            )
+        }
+        Progress::Records { fraction, records } => {
+            let left = if fraction > 0.0 {
+                el * (1.0 - fraction) / fraction
+            } else {
+                f64::NAN
+            };
+            format!(
+                "{} {:>5.1} %  {records} records  {el:.1} s, {left:.1} s left ",
+                bar(fraction),
+                100.0 * fraction
+            )
+        }
+        Progress::Cases(s) => {
+            let todo = s.total - s.resumed;
+            let frac = if todo == 0 {
+                1.0
+            } else {
+                s.done as f64 / todo as f64
+            };
+            let el = s.elapsed.as_secs_f64();
+            let rate = s.done as f64 / el.max(1e-9);
+            let left = if s.done > 0 {
+                (todo - s.done) as f64 / rate
+            } else {
+                f64::NAN
+            };
+            format!(
+                "{} {}/{} cases ({} resumed), {} failed, {rate:.2} cases/s, {left:.0} s left ",
+                bar(frac),
+                s.done + s.resumed,
+                s.total,
+                s.resumed,
+                s.failed
+            )
+        }
+        Progress::Passages { done, total } => {
+            format!("  synthetic passages {done}/{total}, {el:.0} s")
+        }
+        Progress::RunStart { .. } | Progress::RunEnd | Progress::Done => String::new(),
     }
 }

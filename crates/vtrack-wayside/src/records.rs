@@ -25,6 +25,8 @@ use std::io::Read;
 pub struct Record {
     /// Line of a CSV file (header = 1) or row of a Parquet file (first = 1).
     pub line: u64,
+    /// Position among the file's rows, bad ones included (first = 0).
+    pub index: u64,
     pub station: String,
     pub time: String,
     pub train: String,
@@ -214,6 +216,18 @@ pub struct ReadReport {
     pub bad_count: u64,
 }
 
+/// One row of a records file: a good record, or a bad row with its line (or row number),
+/// its position among the rows (first = 0) and the reason.
+#[derive(Clone, Copy, Debug)]
+pub enum Row<'a> {
+    Good(&'a Record),
+    Bad {
+        line: u64,
+        index: u64,
+        reason: &'a str,
+    },
+}
+
 /// Reads records from CSV text in `input` (delimiter `,` or `;`, `#` comments), calling
 /// `each` for every good record (the same buffer, refilled: no allocation per row once warm).
 /// A missing column, an empty file or (in `strict` mode) any bad row is an error for the
@@ -224,6 +238,21 @@ pub fn read_csv<R: Read>(
     mapping: &Mapping,
     strict: bool,
     mut each: impl FnMut(&Record),
+) -> Result<ReadReport, String> {
+    read_csv_rows(input, delimiter, mapping, strict, |r| {
+        if let Row::Good(rec) = r {
+            each(rec)
+        }
+    })
+}
+
+/// [`read_csv`] that also shows `each` every bad row, in file order.
+pub fn read_csv_rows<R: Read>(
+    input: R,
+    delimiter: u8,
+    mapping: &Mapping,
+    strict: bool,
+    mut each: impl FnMut(Row<'_>),
 ) -> Result<ReadReport, String> {
     let mut rdr = csv::ReaderBuilder::new()
         .delimiter(delimiter)
@@ -249,6 +278,7 @@ pub fn read_csv<R: Read>(
     };
     let mut rec = Record::default();
     let mut row = csv::StringRecord::new();
+    let mut index = 0u64;
     loop {
         let line = rdr.position().line() + 1;
         match rdr.read_record(&mut row) {
@@ -259,13 +289,27 @@ pub fn read_csv<R: Read>(
                 if strict {
                     return Err(format!("line {line}: {msg}"));
                 }
+                each(Row::Bad {
+                    line,
+                    index,
+                    reason: &msg,
+                });
                 push_bad(&mut report, line, msg);
+                index += 1;
                 continue;
             }
         }
         let line = row.position().map_or(line, |p| p.line());
         let filled = fill(&mut rec, &row, names.len(), &num_idx, &text_idx);
-        take(&mut report, &mut rec, line, filled, strict, &mut each)?;
+        take(
+            &mut report,
+            &mut rec,
+            (line, index),
+            filled,
+            strict,
+            &mut each,
+        )?;
+        index += 1;
     }
     if report.used == 0 && report.bad_count == 0 {
         return Err("the file has a header but no records".into());
@@ -321,6 +365,20 @@ pub fn read_parquet(
     mapping: &Mapping,
     strict: bool,
     mut each: impl FnMut(&Record),
+) -> Result<ReadReport, String> {
+    read_parquet_rows(file, mapping, strict, |r| {
+        if let Row::Good(rec) = r {
+            each(rec)
+        }
+    })
+}
+
+/// [`read_parquet`] that also shows `each` every bad row, in file order.
+pub fn read_parquet_rows(
+    file: std::fs::File,
+    mapping: &Mapping,
+    strict: bool,
+    mut each: impl FnMut(Row<'_>),
 ) -> Result<ReadReport, String> {
     use parquet::file::reader::{FileReader, SerializedFileReader};
     use parquet::record::Field;
@@ -379,7 +437,14 @@ pub fn read_parquet(
             row.push_field(&cell);
         }
         let filled = fill(&mut rec, &row, names.len(), &num_idx, &text_idx);
-        take(&mut report, &mut rec, line, filled, strict, &mut each)?;
+        take(
+            &mut report,
+            &mut rec,
+            (line, k as u64),
+            filled,
+            strict,
+            &mut each,
+        )?;
     }
     if report.used == 0 && report.bad_count == 0 {
         return Err("the file has columns but no records".into());
@@ -392,16 +457,17 @@ pub fn read_parquet(
 fn take(
     report: &mut ReadReport,
     rec: &mut Record,
-    line: u64,
+    (line, index): (u64, u64),
     filled: Result<(), String>,
     strict: bool,
-    each: &mut impl FnMut(&Record),
+    each: &mut impl FnMut(Row<'_>),
 ) -> Result<(), String> {
     match filled {
         Ok(()) => {
             rec.line = line;
+            rec.index = index;
             report.used += 1;
-            each(rec);
+            each(Row::Good(rec));
         }
         Err(msg) => {
             if strict {
@@ -410,6 +476,11 @@ fn take(
                     report.unit
                 ));
             }
+            each(Row::Bad {
+                line,
+                index,
+                reason: &msg,
+            });
             push_bad(report, line, msg);
         }
     }

@@ -3,7 +3,7 @@
 //! forces along the track, spectra with their peaks, and the longitudinal quantities. Axes in
 //! the units engineers read: kN, mm, ms, Hz.
 
-use crate::plot::Figure;
+use crate::report::plot::Figure;
 use vtrack_core::results::{RunResults, PEAK_SEARCH_MIN_HZ};
 use vtrack_core::spectrum::amplitude_spectrum;
 

@@ -4,59 +4,51 @@
 //! and, on request, a Welch power spectral density. Writes a table and a plot into
 //! `DIR/spectra/` and prints the largest peaks.
 
-use crate::plot::Figure;
-use std::fmt::Write as _;
-use std::path::Path;
+use crate::error::{Error, Result};
+use crate::report::Figure;
+use std::fmt;
+use std::path::{Path, PathBuf};
 use vtrack_core::spectrum::{welch_psd, windowed_amplitude_spectrum, Window};
 use vtrack_io::run_dir::{read_table, write_atomic, SPECTRUM_TABLE_MAX_HZ};
 use vtrack_io::table::{num, Table};
 
-/// A data window, as chosen on the command line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum WindowChoice {
-    Hann,
-    Rectangular,
-}
-
-impl From<WindowChoice> for Window {
-    fn from(w: WindowChoice) -> Window {
-        match w {
-            WindowChoice::Hann => Window::Hann,
-            WindowChoice::Rectangular => Window::Rectangular,
-        }
-    }
-}
-
 /// What to analyse (the options of `vtrack spectrum`).
-#[derive(Clone, Debug, clap::Args)]
+#[derive(Clone, Debug)]
 pub struct Request {
     /// A time-series column (contact_force_n, a1_m_s2, rail_deflection_m, ...) or a
     /// sleeper's pad force sleeper_J_n.
-    #[arg(long, default_value = "contact_force_n")]
     pub channel: String,
     /// Start of the time window, s (default: the start of the run).
-    #[arg(long = "from-s")]
     pub from_s: Option<f64>,
     /// End of the time window, s (default: the end of the run).
-    #[arg(long = "to-s")]
     pub to_s: Option<f64>,
     /// Data window.
-    #[arg(long, value_enum, default_value = "hann")]
-    pub window: WindowChoice,
+    pub window: Window,
     /// Welch PSD with segments of this length, s, overlapping by half (instead of the
     /// amplitude spectrum in the table and plot).
-    #[arg(long = "welch-segment-s")]
     pub welch_segment_s: Option<f64>,
     /// Highest frequency plotted and searched for peaks, Hz.
-    #[arg(long = "max-hz", default_value_t = 3000.0)]
     pub max_hz: f64,
     /// Number of peaks printed.
-    #[arg(long, default_value_t = 5)]
     pub peaks: usize,
     /// Smallest distance between two listed peaks, octaves (0: every local maximum; the
     /// default, a third of an octave, lists one line per resonance).
-    #[arg(long = "peak-separation-octaves", default_value_t = 1.0 / 3.0)]
     pub peak_separation_octaves: f64,
+}
+
+impl Default for Request {
+    fn default() -> Self {
+        Request {
+            channel: "contact_force_n".into(),
+            from_s: None,
+            to_s: None,
+            window: Window::Hann,
+            welch_segment_s: None,
+            max_hz: 3000.0,
+            peaks: 5,
+            peak_separation_octaves: 1.0 / 3.0,
+        }
+    }
 }
 
 /// Unit of a channel from its name's suffix, and the unit and factor the plots use.
@@ -92,8 +84,8 @@ pub struct Analysis {
 
 /// The channel's samples and time step: from the time series, or `sleeper_J_n` from the pad
 /// forces. Sampling must be uniform.
-fn channel(dir: &Path, name: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
-    let ts = read_table(dir, "timeseries").map_err(|e| e.to_string())?;
+fn channel(dir: &Path, name: &str) -> Result<(Vec<f64>, Vec<f64>)> {
+    let ts = read_table(dir, "timeseries")?;
     let table = if ts.column(name).is_some() {
         ts
     } else {
@@ -109,71 +101,77 @@ fn channel(dir: &Path, name: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
                 0 | 1 => String::new(),
                 n => format!(" or sleeper_J_n (J = 0..{})", n - 2),
             };
-            return Err(format!(
+            return Err(Error::usage(format!(
                 "--channel = {name}: no such column; allowed: {}{sleepers}",
                 all.join(", ")
-            ));
+            )));
         }
         pads
     };
     let t = table
         .column("time_s")
-        .ok_or("the table has no time_s column")?;
+        .ok_or_else(|| Error::usage("the table has no time_s column"))?;
     Ok((t.to_vec(), table.column(name).unwrap().to_vec()))
 }
 
 /// Most peaks listed (a spectrum of the default window has a few thousand lines).
 const MAX_PEAKS: usize = 10_000;
 
-pub fn analyse(dir: &Path, q: &Request) -> Result<Analysis, String> {
+pub fn analyse(dir: &Path, q: &Request) -> Result<Analysis> {
     if q.peaks > MAX_PEAKS {
-        return Err(format!("--peaks = {}: allowed [0, {MAX_PEAKS}]", q.peaks));
+        return Err(Error::usage(format!(
+            "--peaks = {}: allowed [0, {MAX_PEAKS}]",
+            q.peaks
+        )));
     }
     if !(q.max_hz.is_finite() && q.max_hz > 0.0) {
-        return Err(format!("--max-hz = {}: allowed > 0 Hz", q.max_hz));
+        return Err(Error::usage(format!(
+            "--max-hz = {}: allowed > 0 Hz",
+            q.max_hz
+        )));
     }
     if !(q.peak_separation_octaves.is_finite() && q.peak_separation_octaves >= 0.0) {
-        return Err(format!(
+        return Err(Error::usage(format!(
             "--peak-separation-octaves = {}: allowed >= 0",
             q.peak_separation_octaves
-        ));
+        )));
     }
-    let window = Window::from(q.window);
+    let window = q.window;
     let (t, x) = channel(dir, &q.channel)?;
     if t.len() < 4 {
-        return Err(format!(
+        return Err(Error::usage(format!(
             "--channel = {}: only {} samples",
             q.channel,
             t.len()
-        ));
+        )));
     }
     let (t_first, t_last) = (t[0], t[t.len() - 1]);
     let a = q.from_s.unwrap_or(t_first);
     let b = q.to_s.unwrap_or(t_last);
     if !(a.is_finite() && b.is_finite() && a >= t_first - 1e-12 && b <= t_last + 1e-12 && b > a) {
-        return Err(format!(
+        return Err(Error::usage(format!(
             "--from-s = {a}, --to-s = {b}: allowed {t_first} <= from < to <= {t_last} s (the run's time range)"
-        ));
+        )));
     }
     let idx: Vec<usize> = (0..t.len())
         .filter(|&i| t[i] >= a - 1e-12 && t[i] <= b + 1e-12)
         .collect();
     if idx.len() < 8 {
-        return Err(format!(
+        return Err(Error::usage(format!(
             "the window {a}–{b} s holds {} samples; at least 8 are needed",
             idx.len()
-        ));
+        )));
     }
     let (i0, i1) = (idx[0], idx[idx.len() - 1]);
     let dt = (t[i1] - t[i0]) / (i1 - i0) as f64;
     // The time series is written at a fixed output interval; anything else would make the
     // FFT frequencies wrong.
     if let Some(i) = (i0 + 1..=i1).find(|&i| ((t[i] - t[i - 1]) - dt).abs() > 1e-3 * dt) {
-        return Err(format!(
+        return Err(Error::usage(format!(
             "samples are not uniform in time near t = {} s (step {} s, expected {dt} s)",
             t[i],
             t[i] - t[i - 1]
-        ));
+        )));
     }
     let x = &x[i0..=i1];
     let spec = windowed_amplitude_spectrum(x, dt, window);
@@ -227,11 +225,11 @@ pub fn analyse(dir: &Path, q: &Request) -> Result<Analysis, String> {
     if let Some(seg_s) = q.welch_segment_s {
         let seg = (seg_s / dt).round() as usize;
         if !(seg_s.is_finite() && seg >= 8 && seg <= x.len()) {
-            return Err(format!(
+            return Err(Error::usage(format!(
                 "--welch-segment-s = {seg_s}: allowed {} to {} s (8 samples to the whole window)",
                 8.0 * dt,
                 x.len() as f64 * dt
-            ));
+            )));
         }
         let psd = welch_psd(x, dt, seg, window);
         // With a PSD requested the table and plot are the PSD's (its own, coarser frequency
@@ -286,11 +284,11 @@ fn unit_suffix(unit: &str) -> &'static str {
     }
 }
 
-/// Runs the analysis and writes `DIR/spectra/STEM.csv|svg|png`; returns the text to print.
-pub fn run(dir: &Path, q: &Request) -> Result<String, String> {
+/// Runs the analysis and writes `DIR/spectra/STEM.csv|svg|png`.
+pub fn run(dir: &Path, q: &Request) -> Result<Written> {
     let an = analyse(dir, q)?;
     let out = dir.join("spectra");
-    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(&out).map_err(|e| Error::create(&out, e))?;
     // Only up to the frequency the model resolves; the full table would be mostly noise.
     let keep: Vec<usize> = (0..an.table.rows())
         .filter(|&i| an.table.columns[0][i] <= SPECTRUM_TABLE_MAX_HZ)
@@ -308,40 +306,54 @@ pub fn run(dir: &Path, q: &Request) -> Result<String, String> {
     vtrack_io::run_dir::record(
         dir,
         &["csv", "svg", "png"].map(|x| format!("spectra/{stem}.{x}")),
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     write_atomic(
         &out,
         &format!("{}.csv", an.file_stem),
         table.to_csv().as_bytes(),
-    )
-    .map_err(|e| e.to_string())?;
-    crate::output::write_figure(&out, &an.file_stem, &an.figure).map_err(|e| e.to_string())?;
-    let (unit, _, _) = channel_unit(&q.channel);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "{}: {} samples every {} s from {} to {} s; resolution {:.2} Hz",
-        q.channel,
-        an.samples,
-        num(an.dt_s),
-        an.window_s[0],
-        an.window_s[1],
-        1.0 / (an.samples as f64 * an.dt_s)
-    );
-    let _ = writeln!(
-        s,
-        "largest peaks of the amplitude spectrum ({}) up to {} Hz:",
-        an.window_name, q.max_hz
-    );
-    for (f, a) in &an.peaks {
-        let _ = writeln!(s, "  {f:>10.1} Hz  {:>12.5e} {unit}", a);
+    )?;
+    crate::report::write_figure(&out, &an.file_stem, &an.figure)?;
+    Ok(Written {
+        analysis: an,
+        request: q.clone(),
+        folder: out,
+    })
+}
+
+/// A spectrum written into `DIR/spectra/`.
+pub struct Written {
+    pub analysis: Analysis,
+    pub request: Request,
+    pub folder: PathBuf,
+}
+
+impl fmt::Display for Written {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (an, q) = (&self.analysis, &self.request);
+        let (unit, _, _) = channel_unit(&q.channel);
+        writeln!(
+            f,
+            "{}: {} samples every {} s from {} to {} s; resolution {:.2} Hz",
+            q.channel,
+            an.samples,
+            num(an.dt_s),
+            an.window_s[0],
+            an.window_s[1],
+            1.0 / (an.samples as f64 * an.dt_s)
+        )?;
+        writeln!(
+            f,
+            "largest peaks of the amplitude spectrum ({}) up to {} Hz:",
+            an.window_name, q.max_hz
+        )?;
+        for (fr, a) in &an.peaks {
+            writeln!(f, "  {fr:>10.1} Hz  {:>12.5e} {unit}", a)?;
+        }
+        writeln!(
+            f,
+            "wrote {}/{}.csv, .svg, .png",
+            self.folder.display(),
+            an.file_stem
+        )
     }
-    let _ = writeln!(
-        s,
-        "wrote {}/{}.csv, .svg, .png",
-        out.display(),
-        an.file_stem
-    );
-    Ok(s)
 }

@@ -3,8 +3,8 @@
 //! irregularity also the generated profile's PSD (Welch, Hann) beside the target spectrum,
 //! in the module convention of `vtrack_core::irregularity` (one-sided, m²/(rad/m)).
 
-use crate::output::write_figure;
-use crate::plot::Figure;
+use crate::report::plot::Figure;
+use crate::report::write_figure;
 use std::fmt::Write as _;
 use std::path::Path;
 use vtrack_core::model::Model;

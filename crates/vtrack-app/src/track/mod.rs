@@ -1,68 +1,103 @@
-//! `vtrack receptance`: the track at rest in the frequency domain (vtrack_core::receptance):
-//! point and transfer receptances with their resonances and anti-resonances labelled, the
-//! track decay rate in third-octave bands, and a hammer blow in the time domain checked
-//! against the receptance.
+//! The track at rest (`vtrack receptance`, `vtrack modes`; `vtrack_core::receptance`): point
+//! and transfer receptances with their resonances and anti-resonances labelled, the track
+//! decay rate in third-octave bands, a hammer blow in the time domain checked against the
+//! receptance, the lowest natural modes with what moves in each; alone or with the vehicle
+//! standing on it.
 
-use crate::kam::Failure;
-use crate::output::write_figure;
-use crate::plot::Figure;
+use crate::error::{Error, Result};
+use crate::report::{write_figure, Figure};
+use crate::run::Case;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 use vtrack_core::model::Model;
 use vtrack_core::receptance::{third_octaves, TrackAtRest, DECAY_POSITIONS};
-use vtrack_io::load::{load, Source};
 use vtrack_io::run_dir::write_atomic;
 
-#[derive(clap::Args)]
-pub struct Receptance {
-    /// TOML configuration file (default: the preset).
-    config: Option<PathBuf>,
-    /// Built-in case (default zygiene2015 when no CONFIG is given).
-    #[arg(long)]
-    preset: Option<String>,
-    /// Override any configuration key (repeatable).
-    #[arg(long = "set", value_name = "PATH=VALUE")]
-    sets: Vec<String>,
+/// `vtrack receptance`: where to strike, which frequencies, which analyses.
+#[derive(Clone, Debug)]
+pub struct ReceptanceOptions {
     /// Force position on the rail, m (default: above the sleeper nearest the middle and at
     /// the mid-span after it, each its own point receptance).
-    #[arg(long)]
-    at: Option<f64>,
-    /// Further response positions for transfer receptances, m (repeatable; with --at).
-    #[arg(long)]
-    response: Vec<f64>,
-    #[arg(long = "from-hz", default_value_t = 10.0)]
-    from_hz: f64,
-    #[arg(long = "to-hz", default_value_t = 3000.0)]
-    to_hz: f64,
+    pub at: Option<f64>,
+    /// Further response positions for transfer receptances, m (with `at`).
+    pub response: Vec<f64>,
+    pub from_hz: f64,
+    pub to_hz: f64,
     /// Frequencies, log-spaced (default 600).
-    #[arg(long)]
-    points: Option<usize>,
+    pub points: Option<usize>,
     /// A linear frequency step instead, Hz.
-    #[arg(long = "step-hz")]
-    step_hz: Option<f64>,
+    pub step_hz: Option<f64>,
     /// Also the track decay rate in third-octave bands (force at mid-span).
-    #[arg(long)]
-    decay: bool,
-    /// A lower limit curve for the decay rate (CSV `band_hz,limit_db_per_m`, e.g. the ISO
-    /// 3095 / TSI Noise values, whose figures are the standard's): drawn, and the bands below
-    /// it listed.
-    #[arg(long = "decay-limit")]
-    decay_limit: Option<PathBuf>,
-    /// Also a hammer blow in the time domain at the first force position, its FRF checked
-    /// against the receptance.
-    #[arg(long)]
-    hammer: bool,
-    /// The vehicle standing (round wheels) with its wheel over each force position, on the
-    /// contact's Hertz tangent stiffness: the coupled wheel–track receptance.
-    #[arg(long = "with-vehicle")]
-    with_vehicle: bool,
+    pub decay: bool,
+    /// A lower limit curve for the decay rate (CSV `band_hz,limit_db_per_m`).
+    pub decay_limit: Option<PathBuf>,
+    /// Also a hammer blow in the time domain at the first force position.
+    pub hammer: bool,
+    /// The vehicle standing (round wheels) with its wheel over each force position.
+    pub with_vehicle: bool,
     /// Output folder.
-    #[arg(long, default_value = "vtrack-receptance")]
-    out: PathBuf,
+    pub out: PathBuf,
+    /// Raised to stop before anything is written.
+    pub stop: Arc<AtomicBool>,
+}
+
+impl Default for ReceptanceOptions {
+    fn default() -> Self {
+        ReceptanceOptions {
+            at: None,
+            response: Vec::new(),
+            from_hz: 10.0,
+            to_hz: 3000.0,
+            points: None,
+            step_hz: None,
+            decay: false,
+            decay_limit: None,
+            hammer: false,
+            with_vehicle: false,
+            out: PathBuf::from("vtrack-receptance"),
+            stop: Arc::new(AtomicBool::new(false)),
+        }
+    }
+}
+
+/// `vtrack modes`: how many modes, with or without the vehicle.
+#[derive(Clone, Debug)]
+pub struct ModesOptions {
+    /// Modes to find, lowest first.
+    pub count: usize,
+    /// The coupled vehicle–track at the static point.
+    pub with_vehicle: bool,
+    /// Output folder.
+    pub out: PathBuf,
+}
+
+impl Default for ModesOptions {
+    fn default() -> Self {
+        ModesOptions {
+            count: 12,
+            with_vehicle: false,
+            out: PathBuf::from("vtrack-modes"),
+        }
+    }
+}
+
+/// What a track analysis did: its printed report and the files it wrote.
+#[derive(Clone, Debug)]
+pub struct Report {
+    pub text: String,
+    pub out: PathBuf,
+}
+
+impl std::fmt::Display for Report {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.text)
+    }
 }
 
 /// The linearised vehicle–track of a simulation's static state, every wheel on the rail.
-fn standing_track(sim: &vtrack_core::Simulation, kh: f64) -> Result<TrackAtRest<'_>, Failure> {
+fn standing_track(sim: &vtrack_core::Simulation, kh: f64) -> Result<TrackAtRest<'_>> {
     let view = sim.view();
     let xs: Vec<f64> = view
         .model
@@ -75,7 +110,7 @@ fn standing_track(sim: &vtrack_core::Simulation, kh: f64) -> Result<TrackAtRest<
 
 /// The configuration with the vehicle standing (round wheels, a short run) with its leading
 /// wheel at `x`, and the contact's tangent stiffness 1.5 C_H^⅔ P0^⅓ (MODEL.md §6), N/m.
-fn standing_at(cfg: &vtrack_core::Valid, x: f64) -> Result<(vtrack_core::Valid, f64), Failure> {
+fn standing_at(cfg: &vtrack_core::Valid, x: f64) -> Result<(vtrack_core::Valid, f64)> {
     let mut c = cfg.config().clone();
     c.wheel.defects.clear();
     c.wheel.trailing_defects.clear();
@@ -90,8 +125,8 @@ fn standing_at(cfg: &vtrack_core::Valid, x: f64) -> Result<(vtrack_core::Valid, 
     Ok((v, k))
 }
 
-fn invalid(m: impl Into<String>) -> Failure {
-    Failure(2, m.into())
+fn invalid(m: impl Into<String>) -> Error {
+    Error::invalid(m)
 }
 
 /// One curve: its label, force and response positions.
@@ -149,12 +184,8 @@ pub fn extrema(f: &[f64], mag: &[f64], keep: usize) -> (Vec<Extremum>, Vec<Extre
     out
 }
 
-/// The configuration of the command line (errors as `vtrack run` reports them).
-pub fn configuration(a: &Receptance) -> Result<vtrack_io::load::Loaded, vtrack_io::Error> {
-    Source::from_args(a.config.as_deref(), a.preset.as_deref()).and_then(|s| load(s, &a.sets))
-}
-
-pub fn run(a: &Receptance, loaded: vtrack_io::load::Loaded) -> Result<String, Failure> {
+/// The receptances (and on request the decay rate and a hammer blow) of the case's track.
+pub fn receptance(a: &ReceptanceOptions, loaded: &Case) -> Result<Report> {
     let model = Model::build(&loaded.config).map_err(|e| invalid(e.to_string()))?;
     if !(a.from_hz.is_finite() && a.from_hz > 0.0 && a.to_hz.is_finite() && a.to_hz > a.from_hz) {
         return Err(invalid(format!(
@@ -261,14 +292,13 @@ pub fn run(a: &Receptance, loaded: vtrack_io::load::Loaded) -> Result<String, Fa
         ));
     }
     let track = TrackAtRest::new(&model).map_err(|e| invalid(e.to_string()))?;
-    let stop = crate::stop_flag();
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| Failure(1, format!("cannot create {}: {e}", a.out.display())))?;
+    let stop = &a.stop;
+    std::fs::create_dir_all(&a.out).map_err(|e| Error::create(&a.out, e))?;
     // One solve per frequency and force position; every response read from it.
     let mut values = vec![Vec::new(); curves.len()];
     for (k, c) in curves.iter().enumerate() {
         if stop.load(std::sync::atomic::Ordering::SeqCst) {
-            return Err(Failure(130, "interrupted: nothing written".into()));
+            return Err(Error::interrupted("interrupted: nothing written"));
         }
         let r = if a.with_vehicle {
             let (v, kh) = standing_at(&loaded.config, c.at)?;
@@ -385,38 +415,15 @@ pub fn run(a: &Receptance, loaded: vtrack_io::load::Loaded) -> Result<String, Fa
         files.extend(["hammer.csv", "hammer_frf.svg/png"]);
     }
     let _ = writeln!(text, "  {} in {}", files.join(", "), a.out.display());
-    Ok(text)
-}
-
-#[derive(clap::Args)]
-pub struct Modes {
-    /// TOML configuration file (default: the preset).
-    config: Option<PathBuf>,
-    /// Built-in case (default zygiene2015 when no CONFIG is given).
-    #[arg(long)]
-    preset: Option<String>,
-    /// Override any configuration key (repeatable).
-    #[arg(long = "set", value_name = "PATH=VALUE")]
-    sets: Vec<String>,
-    /// Modes to find, lowest first.
-    #[arg(long, default_value_t = 12)]
-    count: usize,
-    /// The coupled vehicle–track at the static point: the vehicle standing (round wheels)
-    /// at its start position, each wheel on the contact's Hertz tangent stiffness.
-    #[arg(long = "with-vehicle")]
-    with_vehicle: bool,
-    /// Output folder.
-    #[arg(long, default_value = "vtrack-modes")]
-    out: PathBuf,
-}
-
-pub fn modes_configuration(a: &Modes) -> Result<vtrack_io::load::Loaded, vtrack_io::Error> {
-    Source::from_args(a.config.as_deref(), a.preset.as_deref()).and_then(|s| load(s, &a.sets))
+    Ok(Report {
+        text,
+        out: a.out.clone(),
+    })
 }
 
 /// `vtrack modes`: the lowest natural modes of the track at rest, each with the share of its
 /// kinetic energy in the rail and in each support layer (what moves), the rail's shapes.
-pub fn modes(a: &Modes, loaded: vtrack_io::load::Loaded) -> Result<String, Failure> {
+pub fn modes(a: &ModesOptions, loaded: &Case) -> Result<Report> {
     if !(1..=500).contains(&a.count) {
         return Err(invalid(format!("--count = {}: allowed 1–500", a.count)));
     }
@@ -435,8 +442,7 @@ pub fn modes(a: &Modes, loaded: vtrack_io::load::Loaded) -> Result<String, Failu
         None => TrackAtRest::new(&model).map_err(|e| invalid(e.to_string()))?,
         Some((sim, kh)) => standing_track(sim, *kh)?,
     };
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| Failure(1, format!("cannot create {}: {e}", a.out.display())))?;
+    std::fs::create_dir_all(&a.out).map_err(|e| Error::create(&a.out, e))?;
     let found = track.modes(a.count);
     // DOF groups for the energy shares.
     let mut group = vec![0usize; track.n];
@@ -541,16 +547,18 @@ pub fn modes(a: &Modes, loaded: vtrack_io::load::Loaded) -> Result<String, Failu
         "  modes.csv, mode_shapes.csv (rail deflection at the nodes) and mode_shapes.svg/png in {}",
         a.out.display()
     );
-    Ok(text)
+    Ok(Report {
+        text,
+        out: a.out.clone(),
+    })
 }
 
 /// The `--decay-limit` curve: (band, dB/m) pairs, read before anything is written.
-fn read_limit(a: &Receptance) -> Result<Option<Vec<(f64, f64)>>, Failure> {
+fn read_limit(a: &ReceptanceOptions) -> Result<Option<Vec<(f64, f64)>>, Error> {
     Ok(match &a.decay_limit {
         None => None,
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| Failure(1, format!("cannot read {}: {e}", p.display())))?;
+            let text = std::fs::read_to_string(p).map_err(|e| Error::read(p, e))?;
             let mut v = Vec::new();
             for (i, line) in text.lines().enumerate() {
                 let line = line.trim();
@@ -582,8 +590,8 @@ fn read_limit(a: &Receptance) -> Result<Option<Vec<(f64, f64)>>, Failure> {
     })
 }
 
-fn io(e: vtrack_io::Error) -> Failure {
-    Failure(1, e.to_string())
+fn io(e: vtrack_io::Error) -> Error {
+    Error::from(e)
 }
 
 /// The decay rate with the force at the mid-span nearest the middle, positions of
@@ -592,10 +600,10 @@ fn decay(
     track: &TrackAtRest<'_>,
     model: &Model,
     spacing: f64,
-    a: &Receptance,
+    a: &ReceptanceOptions,
     limit: Option<&[(f64, f64)]>,
     text: &mut String,
-) -> Result<(), Failure> {
+) -> Result<()> {
     let length = model.track_length;
     let xs = model
         .sleeper_x
@@ -691,7 +699,7 @@ fn hammer(
     rec: &[vtrack_core::receptance::Complex64],
     out: &Path,
     text: &mut String,
-) -> Result<(), Failure> {
+) -> Result<()> {
     use vtrack_core::receptance::Complex64;
     let (dt, pulse) = (4e-5, 5e-4);
     let (time, force, resp) = track.hammer(c.at, &[c.response], 1e3, pulse, dt, 2.0);

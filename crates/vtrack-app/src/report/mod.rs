@@ -1,5 +1,15 @@
-//! The pictures of a run folder: the plots and report.html (the data files are
-//! `vtrack_io::run_dir`'s).
+//! What vtrack draws: line plots as deterministic SVG ([`plot`]) and PNG ([`png`], pure Rust
+//! with a bundled font), the figures of a run ([`figures`]) and the self-contained HTML pages
+//! ([`pages`]). Every front end writes the same pictures through this module.
+
+pub mod figures;
+pub mod pages;
+pub mod plot;
+pub mod png;
+pub mod sweep;
+
+pub use pages::STYLE;
+pub use plot::{esc, Figure};
 
 use std::path::Path;
 use vtrack_core::results::RunResults;
@@ -7,10 +17,10 @@ use vtrack_io::run_dir::write_atomic;
 use vtrack_io::Error;
 
 /// Writes a figure as `dir/stem.svg` and `dir/stem.png`.
-pub fn write_figure(dir: &Path, stem: &str, figure: &crate::plot::Figure) -> Result<(), Error> {
+pub fn write_figure(dir: &Path, stem: &str, figure: &Figure) -> Result<(), Error> {
     let svg = figure.to_svg();
     write_atomic(dir, &format!("{stem}.svg"), svg.as_bytes())?;
-    let png = crate::png::render(&svg, 1.0).map_err(|e| Error::Write {
+    let png = png::render(&svg, 1.0).map_err(|e| Error::Write {
         path: dir.join(format!("{stem}.png")),
         message: e,
     })?;
@@ -25,7 +35,7 @@ pub fn draw(dir: &Path, r: &RunResults, config_toml: &str) -> Result<Vec<String>
         path: plots.clone(),
         message: e.to_string(),
     })?;
-    let figures = crate::figures::figures(r);
+    let figures = figures::figures(r);
     let mut names: Vec<String> = figures
         .iter()
         .flat_map(|(stem, _)| [format!("plots/{stem}.svg"), format!("plots/{stem}.png")])
@@ -38,7 +48,7 @@ pub fn draw(dir: &Path, r: &RunResults, config_toml: &str) -> Result<Vec<String>
     write_atomic(
         dir,
         "report.html",
-        crate::report::html(r, &figures, config_toml).as_bytes(),
+        pages::html(r, &figures, config_toml).as_bytes(),
     )?;
     Ok(names)
 }

@@ -2,7 +2,8 @@
 //! shell: calibrations fitted on sweep tables, predictions with their validity range, and the
 //! KAM curve over a full-model run's force history.
 
-use crate::plot::Figure;
+use crate::error::{Error, Result};
+use crate::report::{write_figure, Figure};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use vtrack_core::config::Config;
@@ -12,133 +13,113 @@ use vtrack_impact::{ImpactInput, KamCurve, Method};
 use vtrack_io::frame::{Column, Frame};
 use vtrack_io::run_dir::write_atomic;
 
-#[derive(clap::Subcommand)]
-pub enum KamAction {
-    /// Fit a calibration to a sweep's table (both readings; the better by cross-validation
-    /// unless --reading), report it, plot its residuals and write it as TOML.
-    Fit {
-        /// Folder of a finished impact-mode sweep (cases.csv).
-        dir: PathBuf,
-        /// A second sweep the fit does not see, to report the held-out error.
-        #[arg(long)]
-        holdout: Option<PathBuf>,
-        /// A sweep of worn (shallow) flats: fits the depth correction on top (else worn flats
-        /// are scaled by S.3.3's Δ/Δ_F).
-        #[arg(long)]
-        worn: Option<PathBuf>,
-        /// r1, r3 or best (lower cross-validated mean error).
-        #[arg(long, default_value = "best")]
-        reading: String,
-        /// Folds of the cross-validation.
-        #[arg(long, default_value_t = 5)]
-        folds: usize,
-        /// The calibration file to write; its plots go to `STEM-plots/` beside it.
-        #[arg(long, default_value = "kam.toml")]
-        out: PathBuf,
-    },
-    /// Peak impact force and its curve for one case, or a CSV batch of cases.
-    Predict(Predict),
-    /// Overlay the KAM curve on each impact of a finished run.
-    Compare {
-        /// Output folder of a finished run.
-        dir: PathBuf,
-        /// Calibration file (default: the shipped one).
-        #[arg(long)]
-        calibration: Option<PathBuf>,
-        /// Folder for the plots and kam_compare.csv (default: RUN_DIR/kam).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+/// `kam fit`: what to fit.
+#[derive(Clone, Debug)]
+pub struct FitOptions {
+    /// Folder of a finished impact-mode sweep (cases.csv).
+    pub dir: PathBuf,
+    /// A second sweep the fit does not see, to report the held-out error.
+    pub holdout: Option<PathBuf>,
+    /// A sweep of worn (shallow) flats: fits the depth correction on top (else worn flats
+    /// are scaled by S.3.3's Δ/Δ_F).
+    pub worn: Option<PathBuf>,
+    /// r1, r3 or best (lower cross-validated mean error).
+    pub reading: String,
+    /// Folds of the cross-validation.
+    pub folds: usize,
+    /// The calibration file to write; its plots go to `STEM-plots/` beside it.
+    pub out: PathBuf,
 }
 
-#[derive(clap::Args)]
-pub struct Predict {
-    #[arg(long = "speed-kmh")]
-    speed_kmh: Option<f64>,
-    #[arg(long = "flat-length-mm")]
-    flat_length_mm: Option<f64>,
-    /// Flat depth, mm (default: by --relation from the length).
-    #[arg(long = "depth-mm", conflicts_with = "relation")]
-    depth_mm: Option<f64>,
-    /// chord (new flat), rounded (Zhu, L²/16R) or sagitta (L²/8R).
-    #[arg(long, default_value = "chord")]
-    relation: String,
-    #[arg(long = "radius-m", default_value_t = 0.495)]
-    radius_m: f64,
-    #[arg(long = "load-kn", default_value_t = 100.0)]
-    load_kn: f64,
-    /// Deviation angle of the deflected rail, rad.
-    #[arg(long = "psi-rad", default_value_t = 0.0)]
-    psi_rad: f64,
-    /// Work ratio of the zones (R1 only; default: the calibration's).
-    #[arg(long)]
-    lambda: Option<f64>,
-    /// Calibration file (default: the shipped one).
-    #[arg(long)]
-    calibration: Option<PathBuf>,
-    /// kam, hertz-drop, hertz-drop-capped, jenkins-p1, jenkins-p2, or all.
-    #[arg(long, default_value = "kam")]
-    method: String,
-    /// Unsprung mass for Hertz drop and Jenkins, kg (default: the reference m1 + m2).
-    #[arg(long = "mass-kg")]
-    mass_kg: Option<f64>,
-    /// Jenkins' track: stiffness N/m, damping N s/m, mass kg, rail mass kg (default: derived
-    /// from the reference track).
-    #[arg(
-        long = "track",
-        value_name = "KT,CT,MT,ME",
-        value_delimiter = ',',
-        num_args = 4
-    )]
-    track: Option<Vec<f64>>,
-    /// A CSV of cases: speed_kmh, flat_length_mm, radius_m, load_kn [, depth_mm, psi_rad].
-    #[arg(long)]
-    input: Option<PathBuf>,
-    /// Predict outside the calibrated domain (with a warning) instead of refusing.
-    #[arg(long)]
-    extrapolate: bool,
-    /// Folder for curve.csv and its plot (one case) or predictions.csv (batch).
-    #[arg(long, default_value = "kam-predict")]
-    out: PathBuf,
-}
-
-/// What a failed command says, and its exit code (1 usage/file, 2 invalid input).
-pub struct Failure(pub u8, pub String);
-
-fn usage(m: impl Into<String>) -> Failure {
-    Failure(1, m.into())
-}
-fn invalid(m: impl Into<String>) -> Failure {
-    Failure(2, m.into())
-}
-
-pub fn run(action: KamAction) -> Result<String, Failure> {
-    match action {
-        KamAction::Fit {
-            dir,
-            holdout,
-            worn,
-            reading,
-            folds,
-            out,
-        } => fit(
-            &dir,
-            holdout.as_deref(),
-            worn.as_deref(),
-            &reading,
-            folds,
-            &out,
-        ),
-        KamAction::Predict(p) => predict(&p),
-        KamAction::Compare {
-            dir,
-            calibration,
-            out,
-        } => compare(&dir, calibration.as_deref(), out),
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            dir: PathBuf::new(),
+            holdout: None,
+            worn: None,
+            reading: "best".into(),
+            folds: 5,
+            out: PathBuf::from("kam.toml"),
+        }
     }
 }
 
-fn load_calibration(path: Option<&Path>) -> Result<Calibration, Failure> {
+/// `kam predict`: one case (speed, length, ...) or a CSV batch (`input`).
+#[derive(Clone, Debug)]
+pub struct PredictOptions {
+    pub speed_kmh: Option<f64>,
+    pub flat_length_mm: Option<f64>,
+    /// Flat depth, mm (default: by `relation` from the length).
+    pub depth_mm: Option<f64>,
+    /// chord (new flat), rounded (Zhu, L²/16R) or sagitta (L²/8R).
+    pub relation: String,
+    pub radius_m: f64,
+    pub load_kn: f64,
+    /// Deviation angle of the deflected rail, rad.
+    pub psi_rad: f64,
+    /// Work ratio of the zones (R1 only; default: the calibration's).
+    pub lambda: Option<f64>,
+    /// Calibration file (default: the shipped one).
+    pub calibration: Option<PathBuf>,
+    /// kam, hertz-drop, hertz-drop-capped, jenkins-p1, jenkins-p2, or all.
+    pub method: String,
+    /// Unsprung mass for Hertz drop and Jenkins, kg (default: the reference m1 + m2).
+    pub mass_kg: Option<f64>,
+    /// Jenkins' track: stiffness N/m, damping N s/m, mass kg, rail mass kg (default: derived
+    /// from the reference track).
+    pub track: Option<Vec<f64>>,
+    /// A CSV of cases: speed_kmh, flat_length_mm, radius_m, load_kn [, depth_mm, psi_rad].
+    pub input: Option<PathBuf>,
+    /// Predict outside the calibrated domain (with a warning) instead of refusing.
+    pub extrapolate: bool,
+    /// Folder for curve.csv and its plot (one case) or predictions.csv (batch).
+    pub out: PathBuf,
+}
+
+impl Default for PredictOptions {
+    fn default() -> Self {
+        PredictOptions {
+            speed_kmh: None,
+            flat_length_mm: None,
+            depth_mm: None,
+            relation: "chord".into(),
+            radius_m: 0.495,
+            load_kn: 100.0,
+            psi_rad: 0.0,
+            lambda: None,
+            calibration: None,
+            method: "kam".into(),
+            mass_kg: None,
+            track: None,
+            input: None,
+            extrapolate: false,
+            out: PathBuf::from("kam-predict"),
+        }
+    }
+}
+
+/// What a `kam` workflow did: its printed report and the files it wrote.
+#[derive(Clone, Debug)]
+pub struct Report {
+    pub text: String,
+    pub files: Vec<PathBuf>,
+}
+
+impl std::fmt::Display for Report {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.text)
+    }
+}
+
+fn usage(m: impl Into<String>) -> Error {
+    Error::usage(m)
+}
+fn invalid(m: impl Into<String>) -> Error {
+    Error::invalid(m)
+}
+
+/// A calibration file written by `kam fit`, or the shipped one.
+pub fn load_calibration(path: Option<&Path>) -> Result<Calibration> {
     match path {
         None => Ok(Calibration::reference()),
         Some(p) => {
@@ -150,7 +131,7 @@ fn load_calibration(path: Option<&Path>) -> Result<Calibration, Failure> {
 }
 
 /// The impacts of a sweep's table as samples (ok rows with a flat and a positive F_max).
-fn samples(dir: &Path) -> Result<(Vec<Sample>, String), Failure> {
+fn samples(dir: &Path) -> Result<(Vec<Sample>, String)> {
     let csv = dir.join("cases.csv");
     let text = std::fs::read_to_string(&csv).map_err(|e| {
         usage(format!(
@@ -159,7 +140,7 @@ fn samples(dir: &Path) -> Result<(Vec<Sample>, String), Failure> {
         ))
     })?;
     let f = Frame::from_csv(&text, &csv.display().to_string()).map_err(invalid)?;
-    let col = |n: &str| -> Result<&[f64], Failure> {
+    let col = |n: &str| -> Result<&[f64]> {
         f.numbers(n)
             .ok_or_else(|| invalid(format!("{}: no column {n}", csv.display())))
     };
@@ -221,14 +202,17 @@ fn samples(dir: &Path) -> Result<(Vec<Sample>, String), Failure> {
     Ok((out, title))
 }
 
-fn fit(
-    dir: &Path,
-    holdout: Option<&Path>,
-    worn: Option<&Path>,
-    reading: &str,
-    folds: usize,
-    out: &Path,
-) -> Result<String, Failure> {
+/// Fits both readings to the sweep's impacts, keeps the one asked (or the better by
+/// cross-validation), reports it, writes it as TOML and plots its residuals.
+pub fn fit(o: &FitOptions) -> Result<Report> {
+    let (dir, holdout, worn, reading, folds, out) = (
+        o.dir.as_path(),
+        o.holdout.as_deref(),
+        o.worn.as_deref(),
+        o.reading.as_str(),
+        o.folds,
+        o.out.as_path(),
+    );
     if !(2..=20).contains(&folds) {
         return Err(invalid(format!("--folds = {folds}: allowed 2–20")));
     }
@@ -392,7 +376,7 @@ fn fit(
         &name,
         format!("{header}{}", cal.to_toml()).as_bytes(),
     )
-    .map_err(|e| usage(e.to_string()))?;
+    .map_err(Error::from)?;
     let stem = name.trim_end_matches(".toml");
     let plots = parent.join(format!("{stem}-plots"));
     std::fs::create_dir_all(&plots)
@@ -401,7 +385,7 @@ fn fit(
     let mut pred = vec![0.0; s.len()];
     cal.f_max_batch(&inputs, &mut pred);
     for (stem, fig) in fit_figures(&s, &pred, hold.as_ref()) {
-        crate::output::write_figure(&plots, &stem, &fig).map_err(|e| usage(e.to_string()))?;
+        write_figure(&plots, &stem, &fig).map_err(Error::from)?;
     }
     let _ = writeln!(
         text,
@@ -409,7 +393,10 @@ fn fit(
         out.display(),
         plots.display()
     );
-    Ok(text)
+    Ok(Report {
+        text,
+        files: vec![out.to_path_buf(), plots],
+    })
 }
 
 /// Predicted against full-model F_max (identity line), and the residuals against each input.
@@ -466,7 +453,7 @@ fn fit_figures(
     out
 }
 
-fn positive(name: &str, v: Option<f64>, unit: &str) -> Result<f64, Failure> {
+fn positive(name: &str, v: Option<f64>, unit: &str) -> Result<f64> {
     match v {
         Some(x) if x.is_finite() && x > 0.0 => Ok(x),
         Some(x) => Err(invalid(format!(
@@ -484,7 +471,7 @@ fn case_of(
     radius_m: f64,
     load_kn: f64,
     psi: f64,
-) -> Result<ImpactInput, Failure> {
+) -> Result<ImpactInput> {
     let (l, r) = (length_mm * 1e-3, radius_m);
     if !(0.2..=1.0).contains(&r) {
         return Err(invalid(format!("radius = {r} m: allowed 0.2–1.0 m")));
@@ -557,7 +544,8 @@ impl Methods {
     }
 }
 
-fn predict(p: &Predict) -> Result<String, Failure> {
+/// Peak impact force (and KAM's curve) of one case, or of every row of a CSV batch.
+pub fn predict(p: &PredictOptions) -> Result<Report> {
     let mut cal = load_calibration(p.calibration.as_deref())?;
     if let Some(l) = p.lambda {
         if !(l.is_finite() && l > 0.0) {
@@ -608,7 +596,7 @@ fn predict(p: &Predict) -> Result<String, Failure> {
     }
 }
 
-fn predict_one(p: &Predict, m: &Methods) -> Result<String, Failure> {
+fn predict_one(p: &PredictOptions, m: &Methods) -> Result<Report> {
     let c = case_of(
         positive("--speed-kmh", p.speed_kmh, "km/h")?,
         positive("--flat-length-mm", p.flat_length_mm, "mm")?,
@@ -705,20 +693,27 @@ fn predict_one(p: &Predict, m: &Methods) -> Result<String, Failure> {
         }
         std::fs::create_dir_all(&p.out)
             .map_err(|e| usage(format!("cannot create {}: {e}", p.out.display())))?;
-        write_atomic(&p.out, "curve.csv", csv.as_bytes()).map_err(|e| usage(e.to_string()))?;
+        write_atomic(&p.out, "curve.csv", csv.as_bytes()).map_err(Error::from)?;
         let fig = Figure::new(
             "KAM contact force over the impact",
             "time from the start of the impact, ms",
             "contact force, kN",
         )
         .line("KAM F_stat + F_dinam", ts, fs);
-        crate::output::write_figure(&p.out, "curve", &fig).map_err(|e| usage(e.to_string()))?;
+        write_figure(&p.out, "curve", &fig).map_err(Error::from)?;
         let _ = writeln!(text, "  curve.csv and curve.svg/png in {}", p.out.display());
     }
-    Ok(text)
+    Ok(Report {
+        text,
+        files: if m.list.contains(&Method::Kam) {
+            vec![p.out.join("curve.csv")]
+        } else {
+            Vec::new()
+        },
+    })
 }
 
-fn predict_batch(p: &Predict, m: &Methods, path: &Path) -> Result<String, Failure> {
+fn predict_batch(p: &PredictOptions, m: &Methods, path: &Path) -> Result<Report> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| usage(format!("cannot read {}: {e}", path.display())))?;
     let f = Frame::from_csv(&text, &path.display().to_string()).map_err(invalid)?;
@@ -766,7 +761,7 @@ fn predict_batch(p: &Predict, m: &Methods, path: &Path) -> Result<String, Failur
                 }
                 cases.push(Some(c));
             }
-            Err(Failure(_, e)) => {
+            Err(e) => {
                 bad.push(format!("line {}: {e}", i + 2));
                 cases.push(None);
             }
@@ -818,7 +813,7 @@ fn predict_batch(p: &Predict, m: &Methods, path: &Path) -> Result<String, Failur
     }
     std::fs::create_dir_all(&p.out)
         .map_err(|e| usage(format!("cannot create {}: {e}", p.out.display())))?;
-    write_atomic(&p.out, "predictions.csv", csv.as_bytes()).map_err(|e| usage(e.to_string()))?;
+    write_atomic(&p.out, "predictions.csv", csv.as_bytes()).map_err(Error::from)?;
     let mut text = format!(
         "vtrack kam predict: {} cases of {} -> {}\n  valid for {}\n",
         rows.len(),
@@ -833,17 +828,16 @@ fn predict_batch(p: &Predict, m: &Methods, path: &Path) -> Result<String, Failur
             outside.len()
         );
     }
-    Ok(text)
+    Ok(Report {
+        text,
+        files: vec![p.out.join("predictions.csv")],
+    })
 }
 
-fn compare(
-    dir: &Path,
-    calibration: Option<&Path>,
-    out: Option<PathBuf>,
-) -> Result<String, Failure> {
+/// KAM's curve over each impact of a finished run (`out`: default RUN_DIR/kam).
+pub fn compare(dir: &Path, calibration: Option<&Path>, out: Option<PathBuf>) -> Result<Report> {
     let cal = load_calibration(calibration)?;
-    let (r, config_text) = vtrack_io::run_dir::read_run(dir)
-        .map_err(|e| Failure(if e.is_invalid_input() { 2 } else { 1 }, e.to_string()))?;
+    let (r, config_text) = vtrack_io::run_dir::read_run(dir)?;
     let cfg: Config = vtrack_io::load::config_from_toml(&config_text, &dir.join("config.toml"))
         .map_err(|e| invalid(e.to_string()))?;
     let c = ImpactInput::from_config(&cfg).ok_or_else(|| {
@@ -922,8 +916,7 @@ fn compare(
         )
         .line("full model", ts.clone(), full)
         .line("KAM (aligned at the pulse start)", ts, kam);
-        crate::output::write_figure(&out, &format!("impact_{}", n + 1), &fig)
-            .map_err(|e| usage(e.to_string()))?;
+        write_figure(&out, &format!("impact_{}", n + 1), &fig).map_err(Error::from)?;
         let fm = shape.curve.f_max;
         let _ = writeln!(
             csv,
@@ -948,7 +941,10 @@ fn compare(
             k.duration(c.speed) * 1e3
         );
     }
-    write_atomic(&out, "kam_compare.csv", csv.as_bytes()).map_err(|e| usage(e.to_string()))?;
+    write_atomic(&out, "kam_compare.csv", csv.as_bytes()).map_err(Error::from)?;
     let _ = writeln!(text, "  plots and kam_compare.csv in {}", out.display());
-    Ok(text)
+    Ok(Report {
+        text,
+        files: vec![out.join("kam_compare.csv")],
+    })
 }

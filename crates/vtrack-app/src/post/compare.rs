@@ -3,8 +3,8 @@
 //! force (whole run and impact window) and of the wheel acceleration — and their summaries side
 //! by side (printed, `summary.csv`, and a self-contained `compare.html`).
 
-use crate::plot::esc;
-use crate::plot::Figure;
+use crate::error::{Error, Result};
+use crate::report::{esc, Figure};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use vtrack_core::results::RunResults;
@@ -23,26 +23,26 @@ pub struct Run {
 }
 
 /// Reads the runs; labels default to the folder names (made unique by their position).
-pub fn load(dirs: &[PathBuf], labels: Option<&str>) -> Result<Vec<Run>, String> {
+pub fn load(dirs: &[PathBuf], labels: Option<&str>) -> Result<Vec<Run>> {
     if dirs.len() < 2 {
-        return Err(format!(
+        return Err(Error::usage(format!(
             "compare needs at least two run folders, got {}",
             dirs.len()
-        ));
+        )));
     }
     let given: Vec<String> = labels
         .map(|l| l.split(',').map(|s| s.trim().to_string()).collect())
         .unwrap_or_default();
     if labels.is_some() && given.len() != dirs.len() {
-        return Err(format!(
+        return Err(Error::usage(format!(
             "--labels has {} names for {} runs",
             given.len(),
             dirs.len()
-        ));
+        )));
     }
     let mut runs = Vec::new();
     for (i, d) in dirs.iter().enumerate() {
-        let (results, _) = read_run(d).map_err(|e| e.to_string())?;
+        let (results, _) = read_run(d)?;
         let mut label = given.get(i).cloned().unwrap_or_else(|| folder_name(d));
         if given.is_empty() && runs.iter().any(|r: &Run| r.label == label) {
             label = format!("{label} ({})", i + 1);
@@ -244,17 +244,36 @@ fn html(runs: &[Run], figures: &[(&'static str, Figure)], dirs: &[PathBuf]) -> S
     h
 }
 
+/// Runs compared: their summaries side by side (`Display`) and the folder written.
+pub struct Compared {
+    pub runs: Vec<Run>,
+    pub out: PathBuf,
+}
+
+impl std::fmt::Display for Compared {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&summary_text(&self.runs))?;
+        writeln!(
+            f,
+            "plots, summary.csv and compare.html in {}",
+            self.out.display()
+        )
+    }
+}
+
 /// Compares the runs in `dirs` and writes the plots, `summary.csv` and `compare.html` into
-/// `out`; returns the side-by-side summary text.
-pub fn run(dirs: &[PathBuf], labels: Option<&str>, out: &Path) -> Result<String, String> {
+/// `out`.
+pub fn run(dirs: &[PathBuf], labels: Option<&str>, out: &Path) -> Result<Compared> {
     let runs = load(dirs, labels)?;
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(|e| Error::create(out, e))?;
     let figs = figures(&runs);
     for (stem, f) in &figs {
-        crate::output::write_figure(out, stem, f).map_err(|e| e.to_string())?;
+        crate::report::write_figure(out, stem, f)?;
     }
-    write_atomic(out, "summary.csv", summary_csv(&runs).as_bytes()).map_err(|e| e.to_string())?;
-    write_atomic(out, "compare.html", html(&runs, &figs, dirs).as_bytes())
-        .map_err(|e| e.to_string())?;
-    Ok(summary_text(&runs))
+    write_atomic(out, "summary.csv", summary_csv(&runs).as_bytes())?;
+    write_atomic(out, "compare.html", html(&runs, &figs, dirs).as_bytes())?;
+    Ok(Compared {
+        runs,
+        out: out.to_path_buf(),
+    })
 }

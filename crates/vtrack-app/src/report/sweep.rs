@@ -1,19 +1,15 @@
-//! `vtrack sweep`: runs a parametric study (a sweep file or a built-in one) with a progress
-//! bar, writes the cases table, draws each output against the first numeric axis with one line
-//! per value of the others, and a self-contained `report.html`; `vtrack sweep merge` joins the
-//! folders of a sharded sweep.
+//! The pictures of a sweep folder: each output against the first numeric axis with one line
+//! per value of the others, and a self-contained `report.html` (the cases table, failed
+//! cases, the definition).
 
-use crate::plot::{esc, Figure};
-use crate::report::STYLE;
+use super::plot::{esc, Figure};
+use super::STYLE;
+use crate::error::{Error, Result};
 use std::fmt::Write as _;
-use std::io::{IsTerminal, Write as _};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
+use std::path::Path;
 use vtrack_io::frame::{Column, Frame};
 use vtrack_io::run_dir::write_atomic;
-use vtrack_sweep::definition::{self, Definition};
-use vtrack_sweep::{Options, Status, Sweep};
+use vtrack_sweep::definition::Definition;
 
 /// Outputs drawn when the definition names none.
 const DEFAULT_PLOTS: &[&str] = &[
@@ -25,142 +21,24 @@ const DEFAULT_PLOTS: &[&str] = &[
 /// Most lines in one dependency plot.
 const MAX_LINES: usize = 12;
 
-/// The definition from a file or a preset, and the folder its `config` is relative to.
-pub fn definition(
-    file: Option<&Path>,
-    preset: Option<&str>,
-) -> Result<(Definition, PathBuf), String> {
-    match (file, preset) {
-        (Some(_), Some(_)) => Err("give either a SWEEP file or --preset, not both".into()),
-        (Some(f), None) => {
-            let text = std::fs::read_to_string(f)
-                .map_err(|e| format!("cannot read {}: {e}", f.display()))?;
-            let d = Definition::from_toml(&text, &f.display().to_string())?;
-            Ok((d, f.parent().map(Path::to_path_buf).unwrap_or_default()))
-        }
-        (None, Some(p)) => definition::preset(p)
-            .map(|d| (d, PathBuf::from(".")))
-            .ok_or_else(|| {
-                let names: Vec<&str> = definition::PRESETS.iter().map(|p| p.0).collect();
-                format!(
-                    "unknown sweep preset '{p}'; available: {}",
-                    names.join(", ")
-                )
-            }),
-        (None, None) => {
-            Err("give a SWEEP file or --preset (vtrack sweep --list shows the presets)".into())
-        }
-    }
-}
-
-/// The sweep: base case loaded and validated, every case prepared.
-pub fn prepare(d: Definition, dir: &Path) -> Result<Sweep, vtrack_io::Error> {
-    Sweep::load(d, dir)
-}
-
-/// A progress line on stderr (on a terminal).
-pub fn progress_line(s: &Status) {
-    if !std::io::stderr().is_terminal() {
-        return;
-    }
-    let todo = s.total - s.resumed;
-    let frac = if todo == 0 {
-        1.0
-    } else {
-        s.done as f64 / todo as f64
-    };
-    let el = s.elapsed.as_secs_f64();
-    let rate = s.done as f64 / el.max(1e-9);
-    let left = if s.done > 0 {
-        (todo - s.done) as f64 / rate
-    } else {
-        f64::NAN
-    };
-    let w = 30;
-    let fill = ((frac * w as f64) as usize).min(w);
-    let _ = write!(
-        std::io::stderr(),
-        "\r[{}{}] {}/{} cases ({} resumed), {} failed, {:.2} cases/s, {:.0} s left ",
-        "#".repeat(fill),
-        " ".repeat(w - fill),
-        s.done + s.resumed,
-        s.total,
-        s.resumed,
-        s.failed,
-        rate,
-        left
-    );
-    let _ = std::io::stderr().flush();
-}
-
-/// Runs the sweep into `out` and draws its plots and report; returns the text to print.
-pub fn run(
-    sweep: &Sweep,
-    out: &Path,
-    jobs: usize,
-    lockstep: usize,
-    shard: Option<(usize, usize)>,
-    stop: Arc<AtomicBool>,
-) -> Result<(String, bool), String> {
-    let options = Options {
-        jobs,
-        lockstep,
-        shard,
-        stop,
-        ..Options::default()
-    };
-    let outcome = vtrack_sweep::run(sweep, out, &options, &progress_line)?;
-    if std::io::stderr().is_terminal() {
-        let _ = write!(std::io::stderr(), "\r\x1b[2K");
-    }
-    let names = draw(out)?;
-    let s = outcome.status;
-    let mut text = format!(
-        "vtrack sweep: {} cases ({} run now, {} resumed, {} failed) in {:.1} s; {}\n",
-        s.total,
-        s.done,
-        s.resumed,
-        s.failed,
-        s.elapsed.as_secs_f64(),
-        if outcome.stopped {
-            "stopped before the end: run the same command again to go on"
-        } else {
-            "complete"
-        }
-    );
-    let _ = writeln!(
-        text,
-        "  cases.csv, cases.parquet, {} plots and report.html in {}",
-        names.len() / 2,
-        out.display()
-    );
-    for n in &sweep.definition.notes {
-        let _ = writeln!(text, "  note: {n}");
-    }
-    Ok((text, outcome.stopped))
-}
-
 /// Draws the plots and report of a sweep folder from its files; returns the plot files.
-pub fn draw(dir: &Path) -> Result<Vec<String>, String> {
-    let def_text = std::fs::read_to_string(dir.join("sweep.toml"))
-        .map_err(|e| format!("cannot read {}: {e}", dir.join("sweep.toml").display()))?;
-    let d = Definition::from_toml(&def_text, "sweep.toml")?;
+pub fn draw(dir: &Path) -> Result<Vec<String>> {
+    let def_path = dir.join("sweep.toml");
+    let def_text = std::fs::read_to_string(&def_path).map_err(|e| Error::read(&def_path, e))?;
+    let d = Definition::from_toml(&def_text, "sweep.toml").map_err(Error::usage)?;
     let csv = dir.join("cases.csv");
-    let text =
-        std::fs::read_to_string(&csv).map_err(|e| format!("cannot read {}: {e}", csv.display()))?;
-    let frame = Frame::from_csv(&text, &csv.display().to_string())?;
+    let text = std::fs::read_to_string(&csv).map_err(|e| Error::read(&csv, e))?;
+    let frame = Frame::from_csv(&text, &csv.display().to_string()).map_err(Error::usage)?;
     let figures = figures(&d, &frame);
     let plots = dir.join("plots");
-    std::fs::create_dir_all(&plots)
-        .map_err(|e| format!("cannot create {}: {e}", plots.display()))?;
+    std::fs::create_dir_all(&plots).map_err(|e| Error::create(&plots, e))?;
     let mut names = Vec::new();
     for (stem, f) in &figures {
-        crate::output::write_figure(&plots, stem, f).map_err(|e| e.to_string())?;
+        super::write_figure(&plots, stem, f)?;
         names.push(format!("plots/{stem}.svg"));
         names.push(format!("plots/{stem}.png"));
     }
-    write_atomic(dir, "report.html", html(&d, &frame, &figures).as_bytes())
-        .map_err(|e| e.to_string())?;
+    write_atomic(dir, "report.html", html(&d, &frame, &figures).as_bytes())?;
     Ok(names)
 }
 

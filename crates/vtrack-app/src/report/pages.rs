@@ -1,7 +1,7 @@
 //! `report.html`: one self-contained page per run (no network, no script): the run, the
 //! summary, the contact losses and impacts, every plot inline as SVG, and the configuration.
 
-use crate::plot::{esc, Figure};
+use crate::report::plot::{esc, Figure};
 use std::fmt::Write as _;
 use vtrack_core::results::RunResults;
 
