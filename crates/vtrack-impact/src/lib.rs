@@ -4,6 +4,7 @@
 //!   parameters); [`calibration`]: the fitted parameters with their domain and error, R1 or
 //!   reading R3 (per-impact curve fit, then regression), and the calibration that ships;
 //! - [`methods`]: the methods KAM is compared with (Hertz drop impact, Jenkins P1/P2);
+//!   [`method`]: one trait for all of them (one case and a batch, validity, own error);
 //! - [`shape`]: the KAM curve fitted to one full-model force history (R3's first step);
 //! - [`fit`]: least squares (Levenberg–Marquardt with standard errors, linear regression,
 //!   k-fold cross-validation).
@@ -13,11 +14,13 @@
 pub mod calibration;
 pub mod fit;
 pub mod kam;
+pub mod method;
 pub mod methods;
 pub mod shape;
 
 pub use calibration::Calibration;
 pub use kam::{KamCurve, R1};
+pub use method::{HertzConstant, ImpactMethod, Vehicle};
 use vtrack_core::config::{Config, VehicleModel, WheelDefect};
 
 /// One impact case in SI units: what KAM and the comparison methods take.
@@ -119,19 +122,22 @@ pub struct MethodForces {
 }
 
 /// The methods of [`Method`] on the configured case with the calibration `cal` (None
-/// without a parametric flat).
+/// without a parametric flat), each through [`ImpactMethod`].
 pub fn method_forces(cfg: &Config, cal: &Calibration) -> Option<MethodForces> {
     let c = ImpactInput::from_config(cfg)?;
-    let mu = unsprung_mass(cfg);
-    let ch = cfg.hertz_constant();
-    let track = methods::JenkinsTrack::from_config(cfg).ok();
+    let v = Vehicle {
+        mass: unsprung_mass(cfg),
+        hertz: HertzConstant::Given(cfg.hertz_constant()),
+        track: methods::JenkinsTrack::from_config(cfg).ok(),
+    };
+    let f = |m: Method| m.build(cal, &v).map(|m| m.f_max(&c));
     Some(MethodForces {
-        kam: cal.curve(&c).f_max,
-        kam_in_domain: cal.domain.violations(&c).is_empty(),
-        hertz_drop: methods::hertz_drop(ch, mu, methods::drop_velocity(&c, mu, false)),
-        hertz_drop_capped: methods::hertz_drop(ch, mu, methods::drop_velocity(&c, mu, true)),
-        jenkins_p1: track.map(|t| methods::jenkins_p1(&c, mu, ch, &t)),
-        jenkins_p2: track.map(|t| methods::jenkins_p2(&c, mu, &t)),
+        kam: f(Method::Kam)?,
+        kam_in_domain: cal.violations(&c).is_empty(),
+        hertz_drop: f(Method::HertzDrop)?,
+        hertz_drop_capped: f(Method::HertzDropCapped)?,
+        jenkins_p1: f(Method::JenkinsP1),
+        jenkins_p2: f(Method::JenkinsP2),
     })
 }
 

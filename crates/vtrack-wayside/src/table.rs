@@ -386,6 +386,57 @@ impl ForceTables {
     }
 }
 
+/// A full-model sweep table as an impact-force method: the interpolated force where a group
+/// covers the case (radius within 1 %, load within 2 %, speed inside its levels, length inside
+/// its curve), NaN elsewhere; its own error is the covering group's leave-one-out RMS.
+impl vtrack_impact::ImpactMethod for ForceTables {
+    fn name(&self) -> &str {
+        "full-model table"
+    }
+
+    fn f_max(&self, c: &vtrack_impact::ImpactInput) -> f64 {
+        match self.curve(c.speed, c.wheel_radius, c.static_load) {
+            Some((k, _))
+                if c.flat_length >= k.length[0]
+                    && c.flat_length <= k.length[k.length.len() - 1] =>
+            {
+                k.at(c.flat_length)
+            }
+            _ => f64::NAN,
+        }
+    }
+
+    fn violations(&self, c: &vtrack_impact::ImpactInput) -> Vec<String> {
+        match self.curve(c.speed, c.wheel_radius, c.static_load) {
+            None => vec![format!(
+                "no group of {} covers V {:.1} km/h, R_W {:.3} m, P0 {:.1} kN",
+                self.source,
+                c.speed * 3.6,
+                c.wheel_radius,
+                c.static_load * 1e-3
+            )],
+            Some((k, _)) => {
+                let (a, b) = (k.length[0], k.length[k.length.len() - 1]);
+                if c.flat_length < a || c.flat_length > b {
+                    vec![format!(
+                        "flat length = {:.1} mm: the table holds {:.1}–{:.1} mm at this speed",
+                        c.flat_length * 1e3,
+                        a * 1e3,
+                        b * 1e3
+                    )]
+                } else {
+                    Vec::new()
+                }
+            }
+        }
+    }
+
+    fn relative_error(&self, c: &vtrack_impact::ImpactInput) -> Option<f64> {
+        self.curve(c.speed, c.wheel_radius, c.static_load)
+            .map(|(_, u)| u)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -485,5 +536,23 @@ mod tests {
         assert!(ForceTables::from_frame(&one, Relation::Chord, "t")
             .unwrap_err()
             .contains("no numeric column 'flat_depth_m'"));
+    }
+
+    #[test]
+    fn the_table_as_an_impact_method_interpolates_where_it_covers_and_says_why_not() {
+        use vtrack_impact::{ImpactInput, ImpactMethod};
+        let t = ForceTables::from_frame(&frame(smooth), Relation::Chord, "t").unwrap();
+        // At a node the table's own force (PCHIP interpolates its nodes).
+        let c = ImpactInput::chord(60.0 / 3.6, 0.06, 0.46, 100e3);
+        assert!((t.f_max(&c) / smooth(60.0 / 3.6, 0.06) - 1.0).abs() < 1e-12);
+        assert!(t.violations(&c).is_empty());
+        assert_eq!(t.relative_error(&c), Some(t.tables[0].uncertainty()));
+        // Beyond its speeds or lengths: NaN and the reason.
+        let fast = ImpactInput::chord(110.0 / 3.6, 0.06, 0.46, 100e3);
+        assert!(t.f_max(&fast).is_nan());
+        assert!(t.violations(&fast)[0].contains("no group"));
+        let long = ImpactInput::chord(60.0 / 3.6, 0.15, 0.46, 100e3);
+        assert!(t.f_max(&long).is_nan());
+        assert!(t.violations(&long)[0].contains("flat length = 150.0 mm"));
     }
 }
