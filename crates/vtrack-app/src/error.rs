@@ -69,7 +69,7 @@ impl Spelling {
 pub struct Error {
     pub kind: Kind,
     /// The option at fault, when one is.
-    pub option: Option<BadOption>,
+    pub option: Option<Box<BadOption>>,
     /// Why (with an option: what follows its range; without: the whole message).
     pub reason: String,
     /// The fields of an invalid configuration, each with its path, value, range and unit.
@@ -107,12 +107,12 @@ impl Error {
     pub fn option(name: &str, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
         Error {
             kind: Kind::Invalid,
-            option: Some(BadOption {
+            option: Some(Box::new(BadOption {
                 name: name.to_string(),
                 value: value.to_string(),
                 allowed: allowed.into(),
                 as_typed: false,
-            }),
+            })),
             reason: String::new(),
             fields: Vec::new(),
         }

@@ -12,10 +12,12 @@ use crate::error::{Error, Result};
 use crate::profile;
 use crate::progress::{OnProgress, RunWatch};
 use crate::report;
+use serde_value::Value;
 use std::fmt::{self, Write as _};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
+use vtrack_core::config::{path, Config};
 use vtrack_core::results::{output_decimation, Record, RunResults};
 use vtrack_core::{step_count, Observer, RunOptions, Valid};
 use vtrack_io::load::{commented_toml, load, Loaded, Source};
@@ -48,12 +50,58 @@ impl Case {
         Ok(load(source, sets)?.into())
     }
 
-    /// A configuration given as data (Python's dicts) with its label.
-    pub fn from_valid(config: Valid, label: Option<String>) -> Case {
-        Case {
+    /// A preset, a TOML file or a value tree with `path = value` overrides given as values
+    /// (Python's), labelled as [`Case::load`] labels (the preset's name, "NAME (modified)"
+    /// with overrides) unless `label` is given.
+    pub fn from_source(
+        source: Source<'_>,
+        tree: Option<Value>,
+        sets: Vec<(String, Value)>,
+        label: Option<String>,
+    ) -> Result<Case> {
+        let (root, base, preset) = match (tree, source) {
+            (Some(v), _) => (v, PathBuf::from("."), None),
+            (None, Source::Preset(name)) => (
+                path::to_value(&vtrack_io::load::preset_config(name)?),
+                PathBuf::from("."),
+                Some(name.to_string()),
+            ),
+            (None, Source::File(f)) => {
+                let text = std::fs::read_to_string(f).map_err(|e| Error::read(f, e))?;
+                let cfg = vtrack_io::load::config_from_toml(&text, f)?;
+                let base = f.parent().map(Path::to_path_buf).unwrap_or_default();
+                (path::to_value(&cfg), base, None)
+            }
+        };
+        let modified = !sets.is_empty();
+        let mut case = Case::from_tree(root, sets, &base, None)?;
+        case.preset = label.or_else(|| {
+            preset.map(|p| {
+                if modified {
+                    format!("{p} (modified)")
+                } else {
+                    p
+                }
+            })
+        });
+        Ok(case)
+    }
+
+    /// A configuration given as a value tree (Python's dicts: any field may be NaN or
+    /// infinite, and is then refused by its field's range), with `path = value` overrides
+    /// through the same dotted paths as `--set` and its side files read from `base_dir`,
+    /// validated.
+    pub fn from_tree(
+        root: Value,
+        sets: Vec<(String, Value)>,
+        base_dir: &Path,
+        label: Option<String>,
+    ) -> Result<Case> {
+        let config = configure(root, sets, base_dir)?.validate()?;
+        Ok(Case {
             config,
             preset: label,
-        }
+        })
     }
 
     /// What the configuration's checks advise (not errors).
@@ -79,6 +127,16 @@ impl Case {
     pub fn config_toml(&self) -> String {
         commented_toml(&self.config, self.preset.as_deref().unwrap_or("from file"))
     }
+}
+
+/// A configuration from a value tree with overrides and side files, not yet validated.
+pub fn configure(mut root: Value, sets: Vec<(String, Value)>, base_dir: &Path) -> Result<Config> {
+    for (k, v) in sets {
+        path::set_in(&mut root, &k, v)?;
+    }
+    let mut cfg = path::from_value(root)?;
+    vtrack_io::load::read_side_files(&mut cfg, base_dir)?;
+    Ok(cfg)
 }
 
 /// A finished run: its results and what the measuring zones read.

@@ -49,6 +49,15 @@ pub fn definition(file: Option<&Path>, preset_name: Option<&str>) -> Result<(Def
     }
 }
 
+/// A definition given as a value tree (Python's dict, `axis` a list of dicts).
+pub fn definition_from_tree(v: serde_value::Value) -> Result<Definition> {
+    use serde::Deserialize;
+    Definition::deserialize(serde_value::ValueDeserializer::<
+        serde_value::DeserializerError,
+    >::new(v))
+    .map_err(|e| Error::usage(format!("sweep definition: {e}")))
+}
+
 /// A definition given as TOML text (Python) whose `config` is relative to `base_dir`.
 pub fn from_toml(text: &str, base_dir: &Path) -> Result<Sweep> {
     let d = Definition::from_toml(text, "sweep").map_err(Error::usage)?;

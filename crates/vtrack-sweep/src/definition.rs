@@ -162,7 +162,7 @@ pub struct Definition {
     /// Remarks printed with the results (e.g. what a preset's figure assumes).
     #[serde(default)]
     pub notes: Vec<String>,
-    #[serde(default, rename = "axis")]
+    #[serde(default, rename = "axis", alias = "axes")]
     pub axes: Vec<Axis>,
 }
 

@@ -248,3 +248,67 @@ def test_size_flats_equals_the_cli_row_for_row(tmp_path, vtrack_bin):
         vtrack.size_flats(pd.DataFrame({"v": [1.0]}))
     with pytest.raises(ValueError, match="unknown unit"):
         vtrack.size_flats(df, columns="peak=peak_kn:lb")
+
+
+def _files(d: Path) -> set:
+    return {str(p.relative_to(d)) for p in d.rglob("*") if p.is_file()}
+
+
+def test_run_save_writes_the_same_folder_as_vtrack_run(tmp_path, vtrack_bin):
+    # A short run with measuring zones and a rail profile: every kind of file a run writes.
+    sets = {**COARSE, "simulation.duration": 0.05,
+            "rail_geometry.dips": [{"start": 9.0, "length": 0.5, "depth": 0.0005}],
+            "wayside.zones": [{"type": "shear", "start": 9.5, "length": 0.3},
+                              {"type": "seat", "sleeper": 18}]}
+    r = vtrack.run("zygiene2015", set=sets)
+    r.save(tmp_path / "py", format="both")
+    cfg = tmp_path / "cfg.toml"
+    cfg.write_text(vtrack._vtrack.config_toml("zygiene2015", "test", sets))
+    cli(vtrack_bin, "run", str(cfg), "--out", "cli", "-q", "--format", "both", cwd=tmp_path)
+    py, cl = _files(tmp_path / "py"), _files(tmp_path / "cli")
+    assert py == cl, (py ^ cl)
+    for name in ["wayside.csv", "rail_profile.csv", "plots/rail_profile.svg", "report.html"]:
+        assert name in py
+    for name in sorted(n for n in py if n.endswith(".csv")):
+        a, b = pd.read_csv(tmp_path / "py" / name), pd.read_csv(tmp_path / "cli" / name)
+        pd.testing.assert_frame_equal(a, b, obj=name)
+    for name in ["timeseries.parquet", "pad_forces.parquet"]:
+        pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "py" / name),
+                                      pd.read_parquet(tmp_path / "cli" / name), obj=name)
+    want = json.loads((tmp_path / "cli/summary.json").read_text())
+    got = json.loads((tmp_path / "py/summary.json").read_text())
+    for s in (want, got):
+        s.pop("wall_time_s")
+        s.pop("preset")
+    assert got == want
+
+
+def test_the_package_exports_what_it_documents_and_errors_print_their_names():
+    public = {n for n in dir(vtrack) if not n.startswith("_")}
+    assert public - {"dask"} == set(vtrack.__all__), public ^ set(vtrack.__all__)
+    assert vtrack.ConfigError.__name__ == "ConfigError"
+    assert repr(vtrack.ConfigError("x")) == "ConfigError('x')"
+    assert issubclass(vtrack.ConfigError, ValueError) and issubclass(vtrack.ConfigError, vtrack.VtrackError)
+
+
+def test_nan_and_numpy_values_reach_the_field_checks():
+    # NaN or an infinity is refused by its field, named, not by a JSON bridge.
+    for bad in (float("nan"), float("inf")):
+        with pytest.raises(vtrack.ConfigError) as e:
+            vtrack.validate("zygiene2015", set={"vehicle.speed_kmh": bad})
+        assert [f["path"] for f in e.value.fields] == ["vehicle.speed_kmh"]
+    with pytest.raises(vtrack.ConfigError, match="vehicle.speed_kmh"):
+        c = vtrack.config()
+        c["vehicle"]["speed_kmh"] = float("nan")
+        vtrack.validate(c)
+    # numpy scalars from arange/linspace are numbers like any other.
+    for v in (np.int64(60), np.float32(60.0), np.linspace(60, 80, 2)[0]):
+        assert vtrack.validate("zygiene2015", set={"vehicle.speed_kmh": v})["vehicle"]["speed_kmh"] == 60.0
+
+
+def test_kam_checks_the_geometry_as_the_cli_does():
+    # A 60 mm flat cannot be 100 mm deep, nor a flat longer than the wheel radius.
+    with pytest.raises(vtrack.ConfigError, match="deeper than the chord"):
+        vtrack.kam(60, 60, depth_mm=100)
+    with pytest.raises(vtrack.ConfigError, match="shorter than the radius"):
+        vtrack.kam(60, 600, radius_m=0.46)

@@ -46,6 +46,11 @@ pub const RESULT_COLUMNS: [&str; 13] = [
     "alarms",
 ];
 
+/// Which of [`RESULT_COLUMNS`] hold numbers (the others text).
+pub const RESULT_IS_NUMBER: [bool; 13] = [
+    true, true, false, true, true, true, true, false, false, false, false, false, false,
+];
+
 /// `alarms.csv`: one row per rule a record triggered, after its line (or row) number.
 pub const ALARM_COLUMNS: [&str; 11] = [
     "station",
@@ -242,6 +247,32 @@ impl Sized {
             measured_1520_depth: a.measured_depth_text(),
             alarms: names.join(";"),
         }
+    }
+
+    /// The numeric columns of [`RESULT_COLUMNS`] in order, NaN where empty.
+    pub fn numbers(&self) -> [f64; 6] {
+        let n = |v: Option<f64>| v.unwrap_or(f64::NAN);
+        [
+            self.static_kn,
+            self.dynamic_kn,
+            n(self.lengths_mm[0]),
+            n(self.lengths_mm[1]),
+            n(self.lengths_mm[2]),
+            n(self.depth_mm),
+        ]
+    }
+
+    /// The text columns of [`RESULT_COLUMNS`] in order.
+    pub fn texts(&self) -> [&str; 7] {
+        [
+            self.status,
+            self.cfr_215_103f,
+            self.rule_1520_depth,
+            self.sized_by,
+            self.measured_cfr_215_103f,
+            self.measured_1520_depth,
+            &self.alarms,
+        ]
     }
 
     /// The cells of [`RESULT_COLUMNS`] as `sized.csv` writes them (forces to 1 N, lengths to

@@ -11,28 +11,32 @@ after any stop, the same call goes on. The returned table is the one ``vtrack sw
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-from typing import Any, List, Mapping, Optional, Union
+import os as _os
+from pathlib import Path as _Path
+from typing import Any as _Any, List as _List, Mapping as _Mapping, Optional as _Optional, \
+    Union as _Union
 
-import pandas as pd
+import pandas as _pd
 
-from . import _definition, _vtrack
+from . import _vtrack
+
+__all__ = ["sweep"]
 
 
-def _run_batch(text: str, base: str, out: str, indices: List[int]) -> tuple:
+def _run_batch(text: str, base: str, out: str, indices: _List[int]) -> tuple:
     # One thread per task: Dask's workers and threads are the parallelism.
-    return _vtrack.sweep_run(text, base, Path(out), 1, indices, False)
+    return _vtrack.sweep_run(text, base, _Path(out), 1, indices, False)
 
 
-def sweep(definition: Union[str, Mapping[str, Any], os.PathLike], client: Any,
-          out: Union[str, os.PathLike] = "vtrack-sweep",
-          batch: Optional[int] = None) -> pd.DataFrame:
+def sweep(definition: _Union[str, _Mapping[str, _Any], _os.PathLike], client: _Any,
+          out: _Union[str, _os.PathLike] = "vtrack-sweep",
+          batch: _Optional[int] = None) -> _pd.DataFrame:
     """Runs the sweep's cases as Dask tasks of ``batch`` cases (default: about four tasks per
     worker thread) and returns the cases table."""
-    text, base = _definition(definition)
-    out = Path(out).resolve()
-    base = str(Path(base).resolve())
+    src = dict(definition) if isinstance(definition, _Mapping) else _os.fspath(definition)
+    text, base = _vtrack.sweep_definition(src)
+    out = _Path(out).resolve()
+    base = str(_Path(base).resolve())
     (out / "cases").mkdir(parents=True, exist_ok=True)
     plan = _vtrack.sweep_plan(text, base)
     done = set(_vtrack.sweep_committed(out))
@@ -46,4 +50,4 @@ def sweep(definition: Union[str, Mapping[str, Any], os.PathLike], client: Any,
                              [str(out)] * len(batches), batches, pure=False)
         client.gather(futures)
     _vtrack.sweep_tables(text, base, out)
-    return pd.read_csv(out / "cases.csv")
+    return _pd.read_csv(out / "cases.csv")
