@@ -10,10 +10,10 @@ mod common;
 use common::{step_against_yardstick, Yardstick};
 use std::time::Instant;
 use vtrack_core::band::PairBand;
-use vtrack_core::{presets, results::ResultsCollector, step_count, Simulation};
+use vtrack_core::{results::ResultsCollector, step_count, Simulation};
 
 fn main() {
-    let mut cfg = presets::zygiene2015();
+    let mut cfg = vtrack_core::samples::reference();
     if let Ok(d) = std::env::var("VTRACK_BENCH_DURATION") {
         cfg.simulation.duration = d.parse().expect("VTRACK_BENCH_DURATION in seconds");
     }

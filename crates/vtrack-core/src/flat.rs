@@ -35,9 +35,82 @@ pub fn haversine_deviation(x: f64, length: f64, depth: f64) -> f64 {
     }
 }
 
+/// How a flat's depth follows from its length: one relation for sweeps, sizing and KAM.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DepthRelation {
+    /// A new flat: the chord, depth R(1 − √(1 − (L/2R)²)) ([`chord_depth`]).
+    #[default]
+    Chord,
+    /// A rounded (worn) flat, haversine profile with Zhu's depth L²/(16R).
+    Rounded,
+    /// A chord-shaped flat as deep as the sagitta L²/(8R) (Pieringer, Wu, Steenbergen).
+    Sagitta,
+}
+
+impl DepthRelation {
+    /// Every relation with its name.
+    pub const ALL: [(&'static str, DepthRelation); 3] = [
+        ("chord", DepthRelation::Chord),
+        ("rounded", DepthRelation::Rounded),
+        ("sagitta", DepthRelation::Sagitta),
+    ];
+
+    /// The relation of a name (`chord`, `rounded`, `sagitta`).
+    pub fn parse(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .iter()
+            .find(|(n, _)| *n == s)
+            .map(|(_, r)| *r)
+            .ok_or_else(|| format!("relation = {s}: one of chord, rounded, sagitta"))
+    }
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(_, r)| *r == self)
+            .map_or("", |(n, _)| n)
+    }
+
+    /// The depth of a flat of `length` on a wheel of `radius`, m (the sagitta never deeper
+    /// than the chord).
+    pub fn depth(self, length: f64, radius: f64) -> f64 {
+        match self {
+            DepthRelation::Chord => chord_depth(length, radius),
+            DepthRelation::Rounded => zhu_rounded_depth(length, radius),
+            DepthRelation::Sagitta => {
+                sagitta_depth(length, radius).min(chord_depth(length, radius))
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_relation_by_name_gives_its_formula() {
+        let (l, r) = (0.1, 0.46);
+        for (name, rel) in DepthRelation::ALL {
+            assert_eq!(DepthRelation::parse(name), Ok(rel));
+            assert_eq!(rel.name(), name);
+        }
+        assert_eq!(DepthRelation::Chord.depth(l, r), chord_depth(l, r));
+        assert_eq!(DepthRelation::Rounded.depth(l, r), zhu_rounded_depth(l, r));
+        // The sagitta L²/8R is the chord depth to first order, below it by about
+        // (L/2R)²/4 = 0.30 % here.
+        let (s, c) = (DepthRelation::Sagitta.depth(l, r), chord_depth(l, r));
+        let h2 = (l / (2.0 * r)).powi(2);
+        assert!(
+            s < c && ((1.0 - s / c) / (h2 / 4.0) - 1.0).abs() < 0.01,
+            "{s} {c}"
+        );
+        assert!(DepthRelation::parse("worn")
+            .unwrap_err()
+            .contains("one of chord"));
+    }
 
     #[test]
     fn chord_depth_of_the_reference_flat() {

@@ -34,6 +34,7 @@ pub mod presets;
 pub mod rail;
 pub mod receptance;
 pub mod results;
+pub mod samples;
 pub mod solver;
 pub mod spectrum;
 pub mod tread;
@@ -47,6 +48,15 @@ pub use solver::{RunError, Simulation};
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+
+impl Simulation {
+    /// Builds the model of a validated configuration and finds its static equilibrium
+    /// (MODEL.md §0): the model from `model::build`, the solver on top of it.
+    pub fn new(cfg: &Valid) -> Result<Simulation, RunError> {
+        let model = model::Model::build(cfg)?;
+        Simulation::from_model(model, model::solver_settings(cfg))
+    }
+}
 
 /// Number of time steps of a configuration.
 pub fn step_count(cfg: &Config) -> usize {
@@ -216,4 +226,24 @@ pub fn simulate_lockstep(
         .into_iter()
         .map(|r| r.expect("every case ends"))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model::Model;
+
+    /// Found by the fuzzer: ballast shear with one element per bay gave a half-bandwidth of
+    /// 6, narrower than the sleeper block's 7, and the assembly panicked.
+    #[test]
+    fn ballast_shear_with_one_element_per_bay_builds_a_banded_model() {
+        let mut c = crate::presets::preset("clip-fastening").unwrap();
+        c.rail.elements_per_bay = 1;
+        c.simulation.duration = 0.001;
+        c.simulation.time_step = 1e-5;
+        let m = Model::build(&c.validate().unwrap()).unwrap();
+        assert!(m.half_bandwidth >= 7);
+        let mut sim = Simulation::new(&c.validate().unwrap()).unwrap();
+        sim.advance().unwrap();
+    }
 }

@@ -20,6 +20,7 @@
 //! wave e^{−ikx} that sum is 1/(2 Im k), and DR = 8.686 Im k; the near field counts too (tested
 //! on the Winkler rail against the closed-form integral of both waves).
 
+use crate::band::ldlt::Ldlt;
 use crate::band::{BandLdlt, SymBand};
 use crate::model::Model;
 use crate::newmark::Newmark;
@@ -238,8 +239,7 @@ impl<'m> TrackAtRest<'m> {
             .iter()
             .map(|&f| {
                 let om = std::f64::consts::TAU * f;
-                solver.fill(&self.k, &self.c, &self.m, om);
-                solver.factor();
+                solver.factor(&self.k, &self.c, &self.m, om);
                 x.iter_mut().for_each(|v| *v = Complex64::new(0.0, 0.0));
                 for &(d, s) in &src {
                     x[d] += s;
@@ -499,8 +499,7 @@ impl TrackAtRest<'_> {
         for (k, &lam) in lambdas.iter().enumerate() {
             // Shifted a hair below the eigenvalue so that K − σM is safely non-singular.
             let sigma = lam * (1.0 - 1e-9);
-            band.fill(&self.k, &self.m, sigma);
-            band.factor();
+            band.factor(&self.k, &self.m, sigma);
             let woodbury = self.coupled_factor(&band);
             let cluster: Vec<usize> = (0..k)
                 .filter(|&j| (lambdas[j] - lam).abs() <= 1e-6 * lam)
@@ -615,57 +614,44 @@ impl TrackAtRest<'_> {
     }
 }
 
-/// A real symmetric band matrix K − σM and its LDLᵀ in place (no pivoting; indefinite).
+/// K − σM of a band (stored as the full band rows of [`band_rows`]) and its LDLᵀ: the one
+/// factorisation of `band::ldlt`, no pivot refused (the matrix is indefinite), an exact zero
+/// pivot (σ on an eigenvalue) nudged below zero so the inertia count stays right.
 struct RealBand {
-    n: usize,
     hb: usize,
-    a: Vec<f64>,
+    f: Ldlt<f64>,
+    d: Vec<f64>,
 }
 
 impl RealBand {
     fn new(n: usize, hb: usize) -> Self {
         Self {
-            n,
             hb,
-            a: vec![0.0; n * (hb + 1)],
+            f: Ldlt::zeros(n, hb),
+            d: vec![0.0; n],
         }
     }
 
-    fn at(&self, i: usize, j: usize) -> usize {
-        i * (self.hb + 1) + (j + self.hb - i)
-    }
-
-    fn fill(&mut self, k: &[f64], m: &[f64], sigma: f64) {
-        let (n, hb, w) = (self.n, self.hb, 2 * self.hb + 1);
-        for i in 0..n {
-            for j in i.saturating_sub(hb)..=i {
-                let s = i * w + (j + hb - i);
-                let idx = self.at(i, j);
-                self.a[idx] = k[s] - sigma * m[s];
-            }
-        }
-    }
-
-    fn factor(&mut self) {
-        ldlt_factor(&mut self.a, self.n, self.hb);
-        // An exact zero pivot (σ on an eigenvalue) is nudged: the count stays right.
-        for i in 0..self.n {
-            let idx = self.at(i, i);
-            if self.a[idx] == 0.0 {
-                self.a[idx] = -f64::MIN_POSITIVE;
-            }
-        }
+    fn factor(&mut self, k: &[f64], m: &[f64], sigma: f64) {
+        let (hb, w) = (self.hb, 2 * self.hb + 1);
+        let entry = |i: usize, j: usize| {
+            let s = i * w + (j + hb - i);
+            k[s] - sigma * m[s]
+        };
+        let nudge = |_: usize, p: f64, _: f64| {
+            Ok::<f64, std::convert::Infallible>(if p == 0.0 { -f64::MIN_POSITIVE } else { p })
+        };
+        let _ = self.f.factor_into(entry, &mut self.d, nudge);
     }
 
     /// Eigenvalues of (K, M) below σ: negative pivots of K − σM (Sylvester's law of inertia).
     fn inertia(&mut self, k: &[f64], m: &[f64], sigma: f64) -> usize {
-        self.fill(k, m, sigma);
-        self.factor();
-        (0..self.n).filter(|&i| self.a[self.at(i, i)] < 0.0).count()
+        self.factor(k, m, sigma);
+        self.f.pivot_inverses().iter().filter(|&&x| x < 0.0).count()
     }
 
     fn solve(&self, x: &mut [f64]) {
-        ldlt_solve(&self.a, self.n, self.hb, x);
+        self.f.solve(x);
     }
 }
 
@@ -702,95 +688,36 @@ fn small_solve(a: &mut [Complex64], b: &mut [Complex64], n: usize) {
     }
 }
 
-/// A complex-symmetric band matrix and its LDLᵀ factor in place (no pivoting).
+/// The dynamic stiffness K − ω²M + iωC (complex symmetric) and its LDLᵀ: the one
+/// factorisation of `band::ldlt`, every pivot kept.
 struct ComplexBand {
-    n: usize,
     hb: usize,
-    /// Row-major lower band: (i, j ≤ i) at i·(hb+1) + (j + hb − i).
-    a: Vec<Complex64>,
+    f: Ldlt<Complex64>,
+    d: Vec<Complex64>,
 }
 
 impl ComplexBand {
     fn new(n: usize, hb: usize) -> Self {
         Self {
-            n,
             hb,
-            a: vec![Complex64::new(0.0, 0.0); n * (hb + 1)],
+            f: Ldlt::zeros(n, hb),
+            d: vec![Complex64::new(0.0, 0.0); n],
         }
     }
 
-    fn at(&self, i: usize, j: usize) -> usize {
-        i * (self.hb + 1) + (j + self.hb - i)
-    }
-
-    fn fill(&mut self, k: &[f64], c: &[f64], m: &[f64], om: f64) {
-        let (n, hb, w) = (self.n, self.hb, 2 * self.hb + 1);
-        for i in 0..n {
-            for j in i.saturating_sub(hb)..=i {
-                let s = i * w + (j + hb - i);
-                let idx = self.at(i, j);
-                self.a[idx] = Complex64::new(k[s] - om * om * m[s], om * c[s]);
-            }
-        }
-    }
-
-    fn factor(&mut self) {
-        ldlt_factor(&mut self.a, self.n, self.hb);
+    fn factor(&mut self, k: &[f64], c: &[f64], m: &[f64], om: f64) {
+        let (hb, w) = (self.hb, 2 * self.hb + 1);
+        let entry = |i: usize, j: usize| {
+            let s = i * w + (j + hb - i);
+            Complex64::new(k[s] - om * om * m[s], om * c[s])
+        };
+        let _ = self.f.factor_into(entry, &mut self.d, |_, p, _| {
+            Ok::<_, std::convert::Infallible>(p)
+        });
     }
 
     fn solve(&self, x: &mut [Complex64]) {
-        ldlt_solve(&self.a, self.n, self.hb, x);
-    }
-}
-
-/// LDLᵀ without pivoting of a symmetric band (real, or complex symmetric: not Hermitian)
-/// stored row-major lower, `hb + 1` per row, (i, j ≤ i) at i·(hb+1) + (j + hb − i); L (unit,
-/// below the diagonal) and D (on it) overwrite it.
-fn ldlt_factor<T>(a: &mut [T], n: usize, hb: usize)
-where
-    T: Copy + std::ops::Sub<Output = T> + std::ops::Mul<Output = T> + std::ops::Div<Output = T>,
-{
-    let at = |i: usize, j: usize| i * (hb + 1) + (j + hb - i);
-    for i in 0..n {
-        let lo = i.saturating_sub(hb);
-        for j in lo..i {
-            let mut s = a[at(i, j)];
-            for k in lo.max(j.saturating_sub(hb))..j {
-                s = s - a[at(i, k)] * a[at(k, k)] * a[at(j, k)];
-            }
-            a[at(i, j)] = s / a[at(j, j)];
-        }
-        let mut s = a[at(i, i)];
-        for k in lo..i {
-            let l = a[at(i, k)];
-            s = s - l * l * a[at(k, k)];
-        }
-        a[at(i, i)] = s;
-    }
-}
-
-/// Solves with the factor of [`ldlt_factor`] in place.
-fn ldlt_solve<T>(a: &[T], n: usize, hb: usize, x: &mut [T])
-where
-    T: Copy + std::ops::Sub<Output = T> + std::ops::Mul<Output = T> + std::ops::Div<Output = T>,
-{
-    let at = |i: usize, j: usize| i * (hb + 1) + (j + hb - i);
-    for i in 0..n {
-        let mut s = x[i];
-        for k in i.saturating_sub(hb)..i {
-            s = s - a[at(i, k)] * x[k];
-        }
-        x[i] = s;
-    }
-    for i in 0..n {
-        x[i] = x[i] / a[at(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut s = x[i];
-        for k in i + 1..(i + hb + 1).min(n) {
-            s = s - a[at(k, i)] * x[k];
-        }
-        x[i] = s;
+        self.f.solve(x);
     }
 }
 

@@ -19,16 +19,7 @@ use std::fmt;
 
 pub use crate::newmark::Newmark;
 
-/// Time step and Newton controls (MODEL.md §7).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SolverSettings {
-    /// Newmark time step, s.
-    pub time_step: f64,
-    /// Newton stops when the largest displacement update is below this, m.
-    pub newton_tolerance: f64,
-    /// Newton iterations per step before the step is declared diverged.
-    pub max_newton_iterations: usize,
-}
+pub use crate::model::SolverSettings;
 
 /// Why a run stopped early.
 #[derive(Clone, Debug, PartialEq)]

@@ -5,34 +5,8 @@ use vtrack_core::band::{BandLdlt, SymBand};
 use vtrack_core::config::{Config, SleeperOverride, TreadRepresentation};
 use vtrack_core::presets;
 use vtrack_core::rail::{self, RailSection};
+use vtrack_core::samples::{moving_load_factor, point_track, smooth, undamped, winkler_track};
 use vtrack_core::solver::{Newmark, RunError, Simulation};
-
-/// A round wheel on the reference track.
-fn smooth() -> Config {
-    presets::zygiene2015_smooth()
-}
-
-/// The smooth reference case with every dashpot, the rail's Rayleigh damping and the contact
-/// damping switched off.
-fn undamped() -> Config {
-    let mut c = smooth();
-    c.vehicle.c12 = 0.0;
-    c.vehicle.c23 = 0.0;
-    c.vehicle.c34 = 0.0;
-    c.rail.damping_ratio = 0.0;
-    let t = &mut c.track;
-    for d in [
-        &mut t.pad_damping,
-        &mut t.ballast_damping,
-        &mut t.subballast_damping,
-        &mut t.soil_damping,
-        &mut t.base_damping,
-    ] {
-        *d = 0.0;
-    }
-    c.contact.damping = vtrack_core::config::ContactDamping::None;
-    c
-}
 
 /// Stiffness per rail seat of the support chain pad–ballast–sub-ballast–soil–base in series.
 fn seat_stiffness(c: &Config) -> f64 {
@@ -551,21 +525,6 @@ fn ballast_shear_spreads_the_load_over_more_sleepers() {
     assert!((total(b.pad_forces) / total(a.pad_forces) - 1.0).abs() < 1e-9);
 }
 
-/// Single 600 kg mass on a lumped (or rigid) track, all damping off.
-fn point_track(model: vtrack_core::config::TrackModel) -> Config {
-    let mut c = presets::single_mass();
-    c.wheel.defects.clear();
-    c.wheel.representation = TreadRepresentation::Exact;
-    c.track.model = model;
-    c.track.lumped.damping = 0.0;
-    c.vehicle.speed_kmh = 0.0;
-    c.contact.damping = vtrack_core::config::ContactDamping::None;
-    c.contact.points = 401;
-    c.simulation.time_step = 2e-5;
-    c.validate().unwrap();
-    c
-}
-
 #[test]
 fn a_lumped_track_compresses_and_vibrates_as_the_two_mass_system() {
     use vtrack_core::config::TrackModel;
@@ -649,19 +608,6 @@ fn links_at_their_threshold_do_not_stall_newton() {
     assert!(s.peak_contact_force_n > 2e5);
 }
 
-/// A round wheel standing (or rolling) on the R65 rail on the default continuous foundation.
-fn winkler_track() -> Config {
-    let mut c = presets::winkler_rail();
-    c.wheel.defects.clear();
-    c.wheel.representation = TreadRepresentation::Exact;
-    c.vehicle.speed_kmh = 0.0;
-    c.rail.elements_per_bay = 8;
-    c.contact.points = 401;
-    c.simulation.time_step = 2e-5;
-    c.validate().unwrap();
-    c
-}
-
 #[test]
 fn a_winkler_rail_deflects_as_the_infinite_beam_on_an_elastic_foundation() {
     // Hetényi: under a point load P, w(x) = (Pβ/2k) e^{−β|x|} (cos β|x| + sin β|x|) with
@@ -696,34 +642,6 @@ fn a_winkler_rail_deflects_as_the_infinite_beam_on_an_elastic_foundation() {
             );
         }
     }
-}
-
-/// Deflection under a constant load P moving at v on an infinite damped beam on a Winkler
-/// foundation, relative to the static one. In the load's frame ξ = x − vt the beam equation
-/// EI w + μ w_tt + c w_t + k w = −P δ(x − vt) becomes EI w + μv² w'' − cv w' + k w =
-/// −P δ(ξ), whose Fourier solution at ξ = 0 is w(0) = −(P/π) ∫₀^∞ A/(A² + B²) dq with
-/// A = EIq⁴ − μv²q² + k and B = cvq (Fryba, Vibration of solids and structures under moving
-/// loads, §8). Undamped it is 1/√(1 − (v/v_cr)²), v_cr = (4kEI/μ²)^{1/4}.
-fn moving_load_factor(ei: f64, mu: f64, k: f64, c: f64, v: f64) -> f64 {
-    let beta = (k / (4.0 * ei)).powf(0.25);
-    let integral = |moving: bool| {
-        // Trapezoid to 400β (the integrand is smooth, below v_cr A > 0), then the 1/(EIq⁴)
-        // tail in closed form.
-        let (q_max, n) = (400.0 * beta, 400_000);
-        let h = q_max / n as f64;
-        let f = |q: f64| {
-            let (vv, cc) = if moving { (v, c) } else { (0.0, 0.0) };
-            let a = ei * q.powi(4) - mu * vv * vv * q * q + k;
-            let b = cc * vv * q;
-            a / (a * a + b * b)
-        };
-        let mut s = 0.5 * (f(0.0) + f(q_max));
-        for i in 1..n {
-            s += f(i as f64 * h);
-        }
-        s * h + 1.0 / (3.0 * ei * q_max.powi(3))
-    };
-    integral(true) / integral(false)
 }
 
 #[test]

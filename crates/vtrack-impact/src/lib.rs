@@ -141,10 +141,8 @@ pub fn method_forces(cfg: &Config, cal: &Calibration) -> Option<MethodForces> {
     })
 }
 
-/// Geometric depth of a chord flat, Δ_F = R(1 − cos θ_F) (MODEL.md §4).
-pub fn chord_depth(length: f64, radius: f64) -> f64 {
-    vtrack_core::flat::chord_depth(length, radius)
-}
+/// Geometric depth of a chord flat, Δ_F = R(1 − cos θ_F) (MODEL.md §4): the core's.
+pub use vtrack_core::flat::chord_depth;
 
 /// The closed-form methods, by name (`vtrack kam predict --method`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -33,11 +33,7 @@ pub const DERIVED_KEYS: &[(&str, &str)] = &[
 /// reference track decays within about two of its 60-100 Hz periods).
 pub const DECAY_TIME: f64 = 0.015;
 
-/// Rolling time before the flat's leading edge reaches the rail in impact mode, s: the start
-/// from static equilibrium sets off a transient of the moving load, and after 50 ms the peak
-/// is within 0.25 % of that after 150 ms (measured at 30 and 70 km/h, 60 and 120 mm flats;
-/// 20 ms left 0.4 %, a fixed bay plus a flat length 1 %).
-pub const RUN_UP_TIME: f64 = 0.05;
+pub use crate::definition::RUN_UP_TIME;
 
 /// Where an impact-mode case strikes, and how it was placed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -173,12 +169,12 @@ fn set_flat(
         },
         (None, FlatRelation::Rounded) => WheelDefect::HaversineFlat {
             length: l,
-            depth: flat::zhu_rounded_depth(l, r),
+            depth: relation.depth(l, r),
             centre_angle: angle,
         },
         (None, FlatRelation::Sagitta) => WheelDefect::ShallowFlat {
             length: l,
-            depth: flat::sagitta_depth(l, r).min(flat::chord_depth(l, r)),
+            depth: relation.depth(l, r),
             centre_angle: angle,
         },
     };

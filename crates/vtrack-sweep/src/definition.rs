@@ -66,18 +66,9 @@ pub enum ImpactPosition {
     Flat,
 }
 
-/// The depth of a flat whose length is swept (MODEL.md §4, `vtrack flat`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum FlatRelation {
-    /// A new flat: the chord, depth R(1 − √(1 − (L/2R)²)).
-    #[default]
-    Chord,
-    /// A rounded (worn) flat, haversine profile with Zhu's depth L²/(16R).
-    Rounded,
-    /// A chord-shaped flat as deep as the sagitta L²/(8R) (Pieringer, Wu, Steenbergen).
-    Sagitta,
-}
+/// The depth of a flat whose length is swept (MODEL.md §4, `vtrack flat`): the core's one
+/// relation.
+pub use vtrack_core::flat::DepthRelation as FlatRelation;
 
 /// One axis: a key and its values (a list, or a linear or logarithmic range).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -166,8 +157,14 @@ pub struct Definition {
     pub axes: Vec<Axis>,
 }
 
+/// Rolling time before the flat's leading edge reaches the rail in impact mode, s: the start
+/// from static equilibrium sets off a transient of the moving load, and after 50 ms the peak
+/// is within 0.25 % of that after 150 ms (measured at 30 and 70 km/h, 60 and 120 mm flats;
+/// 20 ms left 0.4 %, a fixed bay plus a flat length 1 %).
+pub const RUN_UP_TIME: f64 = 0.05;
+
 fn run_up_time() -> f64 {
-    crate::case::RUN_UP_TIME
+    RUN_UP_TIME
 }
 
 fn one_u64() -> u64 {

@@ -7,9 +7,8 @@
 
 use crate::case::{self, Case};
 use crate::definition::{Definition, ImpactPosition, Keep, Mode};
-use crate::plan::{self, AxisValue, CaseSpec};
+use crate::plan::{self, CaseSpec};
 use crate::record::{outputs, Recorder};
-use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -18,35 +17,7 @@ use std::time::{Duration, Instant};
 use vtrack_core::{simulate_lockstep, Config, Record, RunOptions};
 use vtrack_io::run_dir;
 
-/// A committed case: its inputs, status and outputs.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Row {
-    pub index: usize,
-    pub id: String,
-    /// `ok`, `failed` (the run diverged) or `invalid` (the configuration is).
-    pub status: String,
-    pub error: String,
-    pub inputs: Vec<(String, Input)>,
-    /// Outputs by name (absent where the run has no such quantity).
-    pub outputs: BTreeMap<String, Option<f64>>,
-}
-
-/// An axis value as stored.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
-pub enum Input {
-    Num(f64),
-    Text(String),
-}
-
-impl From<&AxisValue> for Input {
-    fn from(v: &AxisValue) -> Self {
-        match v {
-            AxisValue::Num(x) => Input::Num(*x),
-            AxisValue::Text(s) => Input::Text(s.clone()),
-        }
-    }
-}
+pub use crate::row::{Input, Row};
 
 /// A sweep ready to run: its definition, base case and every case prepared.
 pub struct Sweep {

@@ -9,6 +9,7 @@ pub mod definition;
 pub mod exec;
 pub mod plan;
 pub mod record;
+pub mod row;
 pub mod table;
 
 pub use case::DERIVED_KEYS;

@@ -2,8 +2,8 @@
 //! error, every swept input as a column (its unit in the name), and the outputs.
 
 use crate::definition::Definition;
-use crate::exec::{Input, Row};
 use crate::record::OUTPUTS;
+use crate::row::{Input, Row};
 use vtrack_core::config::fields;
 use vtrack_io::frame::{Column, Frame};
 
@@ -28,23 +28,30 @@ pub fn axis_column(key: &str) -> String {
     }
 }
 
-/// The table of the rows.
+/// The table's first columns, before one per axis and then the outputs of
+/// [`OUTPUTS`](crate::record::OUTPUTS): the case's index in the plan, its id, status and
+/// error.
+pub const CASE_COLUMNS: [&str; 4] = ["case_index", "case_id", "status", "error"];
+
+/// The table of the rows: [`CASE_COLUMNS`], one column per axis ([`axis_column`]), the
+/// outputs.
 pub fn frame(d: &Definition, rows: &[Row]) -> Frame {
+    let [index, id, status, error] = CASE_COLUMNS.map(str::to_string);
     let mut columns = vec![
         (
-            "case_index".to_string(),
+            index,
             Column::Num(rows.iter().map(|r| r.index as f64).collect()),
         ),
         (
-            "case_id".to_string(),
+            id,
             Column::Text(rows.iter().map(|r| r.id.clone()).collect()),
         ),
         (
-            "status".to_string(),
+            status,
             Column::Text(rows.iter().map(|r| r.status.clone()).collect()),
         ),
         (
-            "error".to_string(),
+            error,
             Column::Text(rows.iter().map(|r| r.error.clone()).collect()),
         ),
     ];

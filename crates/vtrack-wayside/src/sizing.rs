@@ -42,31 +42,8 @@ pub fn position_spread(speed_kmh: f64) -> f64 {
     t[2].1
 }
 
-/// How the depth follows from the length.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Relation {
-    /// A new flat: the chord's depth R(1 − cos θ_F).
-    Chord,
-    /// Zhu's rounded flat, L²/16R.
-    Rounded,
-}
-
-impl Relation {
-    pub fn parse(s: &str) -> Result<Self, String> {
-        match s {
-            "chord" => Ok(Self::Chord),
-            "rounded" => Ok(Self::Rounded),
-            o => Err(format!("relation '{o}': chord or rounded")),
-        }
-    }
-
-    pub fn depth(self, length: f64, radius: f64) -> f64 {
-        match self {
-            Self::Chord => vtrack_impact::chord_depth(length, radius),
-            Self::Rounded => vtrack_core::flat::zhu_rounded_depth(length, radius),
-        }
-    }
-}
+/// How the depth follows from the length: the core's one relation (chord, rounded, sagitta).
+pub use vtrack_core::flat::DepthRelation as Relation;
 
 /// The stated uncertainties (relative, each ≥ 0 and < 1).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -15,7 +15,7 @@
 //! Leaving a node out doubles the spacing there, so the RMS is an upper estimate; it is the
 //! model uncertainty of a table sizing (KAM's is its calibration RMS).
 
-use crate::sizing::Relation;
+use vtrack_core::flat::DepthRelation as Relation;
 use vtrack_core::interp::{pchip_eval, pchip_slopes};
 use vtrack_io::frame::{Column, Frame};
 

@@ -68,16 +68,9 @@ pub fn impact_case(
             d * 1e-3
         }
         Some(d) => return Err(invalid(format!("depth = {d} mm: must be positive"))),
-        None => match relation {
-            "chord" => chord,
-            "rounded" => vtrack_core::flat::zhu_rounded_depth(l, r),
-            "sagitta" => vtrack_core::flat::sagitta_depth(l, r).min(chord),
-            other => {
-                return Err(invalid(format!(
-                    "--relation = {other}: one of chord, rounded, sagitta"
-                )))
-            }
-        },
+        None => vtrack_core::flat::DepthRelation::parse(relation)
+            .map_err(|_| Error::option("relation", relation, "chord, rounded or sagitta"))?
+            .depth(l, r),
     };
     Ok(ImpactInput {
         speed: speed_kmh / 3.6,

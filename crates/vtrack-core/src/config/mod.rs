@@ -7,12 +7,14 @@
 //! - `validate`: `Config` → [`Valid`] or a [`ConfigError`] naming every invalid field;
 //! - [`path`]: get and set by dotted path, and reading a configuration from a value tree.
 
+mod error;
 pub mod fields;
 pub mod path;
 mod validate;
 
+pub use error::{ConfigError, FieldError};
 pub use fields::{Bound, Field, Range, FIELDS};
-pub use validate::{ConfigError, FieldError, Valid, MAX_POINTS};
+pub use validate::{Valid, MAX_POINTS};
 
 use crate::rail::RailSection;
 use serde::{Deserialize, Serialize};

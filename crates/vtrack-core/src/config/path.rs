@@ -8,8 +8,8 @@
 //! what is allowed, with its unit. Values are [`serde_value::Value`] trees, which keep NaN and
 //! infinities (so that validation, not the parser, refuses them).
 
+use super::error::{ConfigError, FieldError};
 use super::fields::{self, fmt_num, Range};
-use super::validate::{ConfigError, FieldError};
 use super::Config;
 use serde_value::Value;
 use std::collections::BTreeMap;

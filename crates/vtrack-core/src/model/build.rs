@@ -2,7 +2,9 @@
 //! (rail elements, supports, vehicle, treads, rail top, contact law, solver settings).
 //! Physics modules know nothing of the configuration.
 
-use super::{add_vehicle, ContactSetup, Link, LinkKind, Model, RailWheel, SleeperDofs};
+use super::{
+    add_vehicle, ContactSetup, Link, LinkKind, Model, RailWheel, SleeperDofs, SolverSettings,
+};
 use crate::band::SymBand;
 use crate::config::{
     BeamTheory, Config, ContactDamping, ContactModel, FrictionLaw, PadLaw, RailDefect, RailEnds,
@@ -10,7 +12,6 @@ use crate::config::{
 };
 use crate::contact::{ContactLaw, Friction, PatchLaw};
 use crate::rail;
-use crate::solver::{RunError, Simulation, SolverSettings};
 use crate::tread::{Defect, MeasuredTread, Representation, Tread};
 use crate::unevenness::{CosineDip, HermiteProfile, RailTop, RampStep};
 use crate::vehicle::{Suspension, VehicleLayout, WheelSeat};
@@ -40,15 +41,6 @@ impl fmt::Display for BuildError {
 }
 
 impl std::error::Error for BuildError {}
-
-impl Simulation {
-    /// Builds the model of a validated configuration and finds its static equilibrium
-    /// (MODEL.md §0).
-    pub fn new(cfg: &Valid) -> Result<Simulation, RunError> {
-        let model = Model::build(cfg)?;
-        Simulation::from_model(model, solver_settings(cfg))
-    }
-}
 
 /// Time step and Newton controls of the configuration.
 pub fn solver_settings(cfg: &Config) -> SolverSettings {
@@ -794,20 +786,6 @@ fn vehicle_layout(cfg: &Config) -> VehicleLayout {
 mod tests {
     use super::*;
     use crate::config::Config;
-
-    /// Found by the fuzzer: ballast shear with one element per bay gave a half-bandwidth of
-    /// 6, narrower than the sleeper block's 7, and the assembly panicked.
-    #[test]
-    fn ballast_shear_with_one_element_per_bay_builds_a_banded_model() {
-        let mut c = crate::presets::preset("clip-fastening").unwrap();
-        c.rail.elements_per_bay = 1;
-        c.simulation.duration = 0.001;
-        c.simulation.time_step = 1e-5;
-        let m = Model::build(&c.validate().unwrap()).unwrap();
-        assert!(m.half_bandwidth >= 7);
-        let mut sim = Simulation::new(&c.validate().unwrap()).unwrap();
-        sim.advance().unwrap();
-    }
 
     #[test]
     fn every_vehicle_puts_its_static_load_on_each_wheel() {

@@ -11,7 +11,18 @@
 
 mod build;
 
-pub use build::BuildError;
+pub use build::{solver_settings, BuildError};
+
+/// Time step and Newton controls (MODEL.md §7).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverSettings {
+    /// Newmark time step, s.
+    pub time_step: f64,
+    /// Newton stops when the largest displacement update is below this, m.
+    pub newton_tolerance: f64,
+    /// Newton iterations per step before the step is declared diverged.
+    pub max_newton_iterations: usize,
+}
 
 use crate::band::{BandLdlt, SymBand};
 use crate::contact::{ContactLaw, Friction};

@@ -3,7 +3,10 @@
 //! The track's degrees of freedom are numbered along the rail (MODEL.md §7), so every linear
 //! operator of the model (mass, damping, stiffness) couples only DOFs a few places apart. Storing
 //! the band keeps assembly O(n·b), factorisation O(n·b²) and each solve O(n·b), where b is the
-//! half-bandwidth (7 for the default track).
+//! half-bandwidth (7 for the default track). The factorisation is the one generic LDLᵀ of
+//! [`ldlt`] (real and complex); [`BandLdlt`] adds the solver's fast solve kernels on top.
+
+pub mod ldlt;
 
 /// A symmetric matrix stored as its full band: row `i` holds columns `i-b ..= i+b`.
 /// The full (not half) band keeps the matrix–vector product a contiguous dot product per row.
@@ -525,31 +528,22 @@ impl BandLdlt {
     pub fn refactor(&mut self, a: &SymBand, d: &mut [f64]) -> Result<(), NotPositiveDefinite> {
         assert_eq!((self.n, self.b), (a.n, a.b));
         let (n, b) = (self.n, self.b);
-        for i in 0..n {
-            let j_lo = i.saturating_sub(b);
-            // Row i of L: L(i,j) = (A(i,j) - Σ_{k<j} L(i,k) D(k) L(j,k)) / D(j).
-            for j in j_lo..i {
-                let mut s = a.get(i, j);
-                let k_lo = j_lo.max(j.saturating_sub(b));
-                for k in k_lo..j {
-                    s -= self.l_at(i, k) * d[k] * self.l_at(j, k);
+        ldlt::factor(
+            n,
+            b,
+            &mut self.l,
+            &mut self.d_inv,
+            |i, j| a.get(i, j),
+            d,
+            |row, s, aii| {
+                // A pivot that lost 13 digits against its own diagonal means (near) singularity.
+                if s.is_nan() || s <= 1e-13 * aii.abs() {
+                    Err(NotPositiveDefinite { row, pivot: s })
+                } else {
+                    Ok(s)
                 }
-                let v = s * self.d_inv[j];
-                let slot = i * b + (i - j - 1);
-                self.l[slot] = v;
-            }
-            let mut s = a.get(i, i);
-            for k in j_lo..i {
-                let lik = self.l_at(i, k);
-                s -= lik * lik * d[k];
-            }
-            // A pivot that lost 13 digits against its own diagonal means (near) singularity.
-            if s.is_nan() || s <= 1e-13 * a.get(i, i).abs() {
-                return Err(NotPositiveDefinite { row: i, pivot: s });
-            }
-            d[i] = s;
-            self.d_inv[i] = 1.0 / s;
-        }
+            },
+        )?;
         if b > 0 {
             self.fwd.fill(0.0);
             self.bwd.fill(0.0);
@@ -570,11 +564,6 @@ impl BandLdlt {
             && same_bits(&self.fwd, &other.fwd)
             && same_bits(&self.bwd, &other.bwd)
             && same_bits(&self.d_inv, &other.d_inv)
-    }
-
-    #[inline]
-    fn l_at(&self, i: usize, j: usize) -> f64 {
-        self.l[i * self.b + (i - j - 1)]
     }
 
     pub fn n(&self) -> usize {
