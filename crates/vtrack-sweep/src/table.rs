@@ -29,7 +29,7 @@ pub fn axis_column(key: &str) -> String {
 }
 
 /// The table's first columns, before one per axis and then the outputs of
-/// [`OUTPUTS`](crate::record::OUTPUTS): the case's index in the plan, its id, status and
+/// [`OUTPUTS`]: the case's index in the plan, its id, status and
 /// error.
 pub const CASE_COLUMNS: [&str; 4] = ["case_index", "case_id", "status", "error"];
 
