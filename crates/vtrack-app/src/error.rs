@@ -64,6 +64,34 @@ impl Spelling {
     }
 }
 
+/// A value as an error shows it: numbers as the configuration's messages write them
+/// (`1e-308`, not three hundred zeros).
+pub struct Shown(pub String);
+
+impl From<f64> for Shown {
+    fn from(v: f64) -> Self {
+        Shown(vtrack_core::config::fields::fmt_num(v))
+    }
+}
+
+impl From<usize> for Shown {
+    fn from(v: usize) -> Self {
+        Shown(v.to_string())
+    }
+}
+
+impl From<&str> for Shown {
+    fn from(v: &str) -> Self {
+        Shown(v.to_string())
+    }
+}
+
+impl From<String> for Shown {
+    fn from(v: String) -> Self {
+        Shown(v)
+    }
+}
+
 /// A workflow's failure.
 #[derive(Clone, Debug)]
 pub struct Error {
@@ -104,12 +132,12 @@ impl Error {
     }
 
     /// The option `name` (snake_case) = `value` outside `allowed` (range and unit).
-    pub fn option(name: &str, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
+    pub fn option(name: &str, value: impl Into<Shown>, allowed: impl Into<String>) -> Self {
         Error {
             kind: Kind::Invalid,
             option: Some(Box::new(BadOption {
                 name: name.to_string(),
-                value: value.to_string(),
+                value: value.into().0,
                 allowed: allowed.into(),
                 as_typed: false,
             })),

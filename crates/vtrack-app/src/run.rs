@@ -97,7 +97,10 @@ impl Case {
         base_dir: &Path,
         label: Option<String>,
     ) -> Result<Case> {
-        let config = configure(root, sets, base_dir)?.validate()?;
+        let (cfg, traced) = configure_traced(root, sets, base_dir)?;
+        let config = cfg
+            .validate()
+            .map_err(|e| vtrack_io::load::locate(e, &traced))?;
         Ok(Case {
             config,
             preset: label,
@@ -130,13 +133,22 @@ impl Case {
 }
 
 /// A configuration from a value tree with overrides and side files, not yet validated.
-pub fn configure(mut root: Value, sets: Vec<(String, Value)>, base_dir: &Path) -> Result<Config> {
+pub fn configure(root: Value, sets: Vec<(String, Value)>, base_dir: &Path) -> Result<Config> {
+    configure_traced(root, sets, base_dir).map(|(c, _)| c)
+}
+
+/// [`configure`], with where each side file's points came from.
+fn configure_traced(
+    mut root: Value,
+    sets: Vec<(String, Value)>,
+    base_dir: &Path,
+) -> Result<(Config, Vec<vtrack_io::load::SideFile>)> {
     for (k, v) in sets {
         path::set_in(&mut root, &k, v)?;
     }
     let mut cfg = path::from_value(root)?;
-    vtrack_io::load::read_side_files(&mut cfg, base_dir)?;
-    Ok(cfg)
+    let traced = vtrack_io::load::read_side_files_traced(&mut cfg, base_dir)?;
+    Ok((cfg, traced))
 }
 
 /// A finished run: its results and what the measuring zones read.

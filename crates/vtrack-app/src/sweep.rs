@@ -148,6 +148,8 @@ pub struct Report {
     /// The plot files drawn.
     pub plots: Vec<String>,
     pub notes: Vec<String>,
+    /// Files in `cases/` that were not committed cases (those cases ran again).
+    pub warnings: Vec<String>,
 }
 
 impl fmt::Display for Report {
@@ -175,6 +177,9 @@ impl fmt::Display for Report {
         )?;
         for n in &self.notes {
             writeln!(f, "  note: {n}")?;
+        }
+        for w in &self.warnings {
+            writeln!(f, "  warning: {w}")?;
         }
         Ok(())
     }
@@ -211,30 +216,45 @@ pub fn run(
         stopped: outcome.stopped,
         plots,
         notes: sweep.definition.notes.clone(),
+        warnings: outcome.warnings,
     })
 }
 
 /// What a merge did.
 pub struct Merged {
-    pub cases: usize,
+    pub merged: vtrack_sweep::exec::Merged,
     pub parts: usize,
     pub out: PathBuf,
 }
 
 impl fmt::Display for Merged {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let m = &self.merged;
         writeln!(
             f,
-            "vtrack sweep merge: {} cases from {} folders into {}",
-            self.cases,
+            "vtrack sweep merge: {} of {} planned cases from {} folders into {}",
+            m.found,
+            m.planned,
             self.parts,
             self.out.display()
-        )
+        )?;
+        if !m.missing.is_empty() {
+            let list: Vec<String> = m.missing.iter().take(20).map(|i| i.to_string()).collect();
+            writeln!(
+                f,
+                "  missing {} (allowed by --allow-missing): cases {}{}",
+                m.missing.len(),
+                list.join(", "),
+                if m.missing.len() > 20 { ", …" } else { "" }
+            )?;
+        }
+        Ok(())
     }
 }
 
-/// Joins the folders of a sharded sweep into `out` (its table, plots and report).
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged> {
+/// Joins the folders of a sharded sweep into `out` (its table, plots and report): every part
+/// read before anything is written; an incomplete set refused unless `allow_missing`.
+pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<Merged> {
     let first = dirs
         .first()
         .ok_or_else(|| Error::usage("sweep merge needs the folders of the parts"))?;
@@ -255,10 +275,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged> {
     }
     let d = Definition::from_toml(&text, "sweep.toml").map_err(Error::usage)?;
     let s = Sweep::load(d, first)?;
-    let cases = vtrack_sweep::merge(&s, dirs, out).map_err(Error::usage)?;
+    let merged = vtrack_sweep::merge(&s, dirs, out, allow_missing).map_err(Error::invalid)?;
     draw(out)?;
     Ok(Merged {
-        cases,
+        merged,
         parts: dirs.len(),
         out: out.to_path_buf(),
     })

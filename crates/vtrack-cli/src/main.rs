@@ -35,9 +35,11 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-/// Exit codes: 0 done, 1 usage or file error, 2 invalid configuration or input, 3 run
-/// diverged, 130 interrupted (partial results written, summary.completed = false); the kind
-/// of each `vtrack_app::Error` decides which.
+/// Exit codes: 0 done (its results complete, also when a signal arrived while they were
+/// written), 1 usage or file error, 2 invalid configuration or input, 3 run diverged, 130
+/// stopped by a signal before the results were complete (a run's partial results written
+/// with summary.completed = false; a sweep's finished cases committed); the kind of each
+/// `vtrack_app::Error` decides which.
 const EXIT_INTERRUPTED: u8 = 130;
 
 #[derive(Parser)]
@@ -141,11 +143,7 @@ fn main() -> ExitCode {
         let stop = stop_flag();
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
-    let code = command();
-    if stop_flag().load(Ordering::SeqCst) && code == ExitCode::SUCCESS {
-        return ExitCode::from(EXIT_INTERRUPTED);
-    }
-    code
+    command()
 }
 
 fn command() -> ExitCode {
@@ -161,29 +159,41 @@ fn command() -> ExitCode {
             };
         }
     };
-    let done = match cli.command.unwrap_or(Command::Run(run::Run::default())) {
+    // `observes`: the command watches the stop flag itself and says whether its results are
+    // complete (a run, a sweep, a synthetic set, a receptance); the others finish their
+    // atomic writes and exit 130 when a signal arrived meanwhile.
+    let (done, observes) = match cli.command.unwrap_or(Command::Run(run::Run::default())) {
         Command::Presets => {
             run::presets();
-            Ok(true)
+            (Ok(true), false)
         }
-        Command::Config { preset, sets } => run::config(&preset, &sets).map(|_| true),
-        Command::Run(a) => run::run(&a),
-        Command::Plot { dir } => run::plot(&dir).map(|_| true),
-        Command::Sweep(a) => sweep::run(&a),
-        Command::Compare { dirs, labels, out } => {
-            post::compare(&dirs, labels.as_deref(), &out).map(|_| true)
-        }
-        Command::Spectrum { dir, request } => post::spectrum(&dir, &request).map(|_| true),
+        Command::Config { preset, sets } => (run::config(&preset, &sets).map(|_| true), false),
+        Command::Run(a) => (run::run(&a), true),
+        Command::Plot { dir } => (run::plot(&dir).map(|_| true), false),
+        Command::Sweep(a) => (sweep::run(&a), true),
+        Command::Compare { dirs, labels, out } => (
+            post::compare(&dirs, labels.as_deref(), &out).map(|_| true),
+            false,
+        ),
+        Command::Spectrum { dir, request } => (post::spectrum(&dir, &request).map(|_| true), false),
         Command::Flat {
             length_mm,
             radius_m,
             depth_mm,
-        } => run::flat(length_mm, radius_m, depth_mm).map(|_| true),
-        Command::Wayside { action } => wayside::run(action).map(|_| true),
-        Command::Receptance(a) => track::receptance(a).map(|_| true),
-        Command::Modes(a) => track::modes(a).map(|_| true),
-        Command::Kam { action } => kam::run(action).map(|_| true),
+        } => (
+            run::flat(length_mm, radius_m, depth_mm).map(|_| true),
+            false,
+        ),
+        Command::Wayside { action } => {
+            let watches = matches!(action, wayside::WaysideAction::Synth { .. });
+            (wayside::run(action).map(|_| true), watches)
+        }
+        Command::Receptance(a) => (track::receptance(a).map(|_| true), true),
+        Command::Modes(a) => (track::modes(a).map(|_| true), false),
+        Command::Kam { action } => (kam::run(action).map(|_| true), false),
     };
+    let signalled = !observes && stop_flag().load(Ordering::SeqCst);
+    let done = done.map(|complete| complete && !signalled);
     match done {
         Ok(true) => ExitCode::SUCCESS,
         // Stopped by a signal with partial results written.

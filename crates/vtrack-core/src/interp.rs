@@ -24,10 +24,14 @@ pub fn cubic_hermite(t: f64, y0: f64, m0: f64, y1: f64, m1: f64) -> (f64, f64) {
 /// The PCHIP slopes `m` (dy/dx) at the nodes `x` (strictly increasing, ≥ 2) of `y`: zero at
 /// a local extremum of the data, the weighted harmonic mean of the neighbouring secants
 /// elsewhere; at the ends the non-centred three-point formula, limited to keep the shape
-/// (the rule of Moler's `pchip` and SciPy's `PchipInterpolator`).
+/// (the rule of Moler's `pchip` and SciPy's `PchipInterpolator`). One node (or none) has no
+/// secant: its slope is 0, a constant.
 pub fn pchip_slopes(x: &[f64], y: &[f64], m: &mut [f64]) {
-    let n = x.len();
-    debug_assert!(n >= 2 && y.len() == n && m.len() == n);
+    let n = x.len().min(y.len()).min(m.len());
+    if n < 2 {
+        m.iter_mut().for_each(|s| *s = 0.0);
+        return;
+    }
     let h = |i: usize| x[i + 1] - x[i];
     let d = |i: usize| (y[i + 1] - y[i]) / h(i);
     if n == 2 {

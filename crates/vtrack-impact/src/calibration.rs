@@ -297,13 +297,122 @@ impl Calibration {
         Self::from_toml(REFERENCE_TOML).expect("the shipped calibration parses (tested)")
     }
 
+    /// A calibration file's text, checked ([`Calibration::check`]).
     pub fn from_toml(text: &str) -> Result<Self, String> {
         let c: Calibration = toml::from_str(text).map_err(|e| e.to_string())?;
-        match c.reading {
-            Reading::R1 if c.r1.is_none() => Err("reading = \"r1\" needs an [r1] table".into()),
-            Reading::R3 if c.r3.is_none() => Err("reading = \"r3\" needs an [r3] table".into()),
-            _ => Ok(c),
+        c.check()?;
+        Ok(c)
+    }
+
+    /// Whether every number a prediction uses is there and finite: the reading's table, each
+    /// regression with one coefficient per feature (and as many standard errors, or none),
+    /// each domain range finite with lo ≤ hi (lo < hi for speed, length, radius and load), the
+    /// quality's errors finite and ≥ 0. The message names the key.
+    pub fn check(&self) -> Result<(), String> {
+        match self.reading {
+            Reading::R1 if self.r1.is_none() => {
+                return Err("reading = \"r1\" needs an [r1] table".into())
+            }
+            Reading::R3 if self.r3.is_none() => {
+                return Err("reading = \"r3\" needs an [r3] table".into())
+            }
+            _ => {}
         }
+        let finite = |key: &str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("{key} = {v}: must be a finite number"))
+            }
+        };
+        let regression = |key: &str, r: &Regression, n: usize| -> Result<(), String> {
+            if r.coefficients.len() != n {
+                return Err(format!(
+                    "{key}.coefficients: {} numbers, the reading needs {n}",
+                    r.coefficients.len()
+                ));
+            }
+            if !(r.std_errors.is_empty() || r.std_errors.len() == n) {
+                return Err(format!(
+                    "{key}.std_errors: {} numbers, {n} (or none) expected",
+                    r.std_errors.len()
+                ));
+            }
+            for (i, v) in r.coefficients.iter().enumerate() {
+                finite(&format!("{key}.coefficients[{i}]"), *v)?;
+            }
+            Ok(())
+        };
+        if let Some(r3) = &self.r3 {
+            regression("r3.ln_f_max", &r3.ln_f_max, FEATURES.len())?;
+            for (k, r) in [
+                ("r3.xi_c", &r3.xi_c),
+                ("r3.ln_n1", &r3.ln_n1),
+                ("r3.ln_n2", &r3.ln_n2),
+                ("r3.ln_l0", &r3.ln_l0),
+            ] {
+                regression(k, r, SHAPE_FEATURES)?;
+            }
+        }
+        if let Some(r1) = &self.r1 {
+            for (k, v) in [
+                ("r1.k", r1.k),
+                ("r1.n", r1.n),
+                ("r1.mass", r1.mass),
+                ("r1.lambda", r1.lambda),
+                ("r1.kappa_l", r1.kappa_l),
+            ] {
+                finite(k, v)?;
+                if v <= 0.0 {
+                    return Err(format!("{k} = {v}: must be positive"));
+                }
+            }
+            for (k, v) in [("r1.cap", r1.cap), ("r1.depth_exponent", r1.depth_exponent)] {
+                if let Some(v) = v {
+                    finite(k, v)?;
+                }
+            }
+            if let Some(p) = &r1.patch {
+                finite("r1.patch.scale", p.scale)?;
+                finite("r1.patch.exponent", p.exponent)?;
+                finite("r1.patch.contact_modulus", p.contact_modulus)?;
+            }
+        }
+        if let Some(g) = &self.depth {
+            regression("depth", g, DEPTH_FEATURES.len())?;
+        }
+        let d = &self.domain;
+        for (k, r, strict) in [
+            ("domain.speed_kmh", d.speed_kmh, true),
+            ("domain.flat_length_mm", d.flat_length_mm, true),
+            ("domain.wheel_radius_m", d.wheel_radius_m, true),
+            ("domain.static_load_kn", d.static_load_kn, true),
+            ("domain.psi_rad", d.psi_rad, false),
+            ("domain.depth_fraction", d.depth_fraction, false),
+        ] {
+            let ordered = if strict { r[0] < r[1] } else { r[0] <= r[1] };
+            if !(r[0].is_finite() && r[1].is_finite() && ordered) {
+                return Err(format!(
+                    "{k} = [{}, {}]: must be two finite numbers, low {} high",
+                    r[0],
+                    r[1],
+                    if strict { "<" } else { "≤" }
+                ));
+            }
+        }
+        let q = &self.quality;
+        for (k, v) in [
+            ("quality.mean_abs_rel", q.mean_abs_rel),
+            ("quality.rms_rel", q.rms_rel),
+            ("quality.max_rel", q.max_rel),
+            ("quality.cv_mean_abs_rel", q.cv_mean_abs_rel),
+            ("quality.cv_max_rel", q.cv_max_rel),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{k} = {v}: must be a finite number ≥ 0"));
+            }
+        }
+        Ok(())
     }
 
     pub fn to_toml(&self) -> String {
@@ -853,5 +962,41 @@ mod tests {
         let c = Calibration::reference();
         assert!(c.domain.speed_kmh[0] <= 20.0 && c.domain.speed_kmh[1] >= 120.0);
         assert!(c.source.contains("vtrack sweep"));
+    }
+
+    /// Hardening, defect 8: a calibration is checked on load, its shapes, numbers and ranges,
+    /// and the message names the key.
+    #[test]
+    fn a_damaged_calibration_is_refused_naming_its_key() {
+        let good = Calibration::reference().to_toml();
+        let cases = [
+            (
+                good.replacen("coefficients = [", "coefficients = [] #", 1),
+                "r3.ln_f_max.coefficients: 0 numbers",
+            ),
+            (
+                good.replace(
+                    "speed_kmh = [15.367, 124.865]",
+                    "speed_kmh = [124.865, 15.367]",
+                ),
+                "domain.speed_kmh = [124.865, 15.367]",
+            ),
+            (
+                good.replace(
+                    "speed_kmh = [15.367, 124.865]",
+                    "speed_kmh = [nan, 124.865]",
+                ),
+                "domain.speed_kmh = [NaN, 124.865]",
+            ),
+            (
+                good.replace("rms_rel = ", "rms_rel = nan #"),
+                "quality.rms_rel = NaN",
+            ),
+        ];
+        for (text, want) in cases {
+            let e = Calibration::from_toml(&text).unwrap_err();
+            assert!(e.contains(want), "{want}: {e}");
+        }
+        assert!(Calibration::from_toml(&good).is_ok());
     }
 }

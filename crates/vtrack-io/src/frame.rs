@@ -57,6 +57,18 @@ impl Frame {
         self.columns.iter().find(|c| c.0 == name).map(|c| &c.1)
     }
 
+    /// The first cell of a text column that is not a number: (row, first = 0; the cell).
+    pub fn first_non_number(&self, name: &str) -> Option<(usize, &str)> {
+        match self.column(name)? {
+            Column::Num(_) => None,
+            Column::Text(t) => t
+                .iter()
+                .enumerate()
+                .find(|(_, s)| !s.is_empty() && s.parse::<f64>().is_err())
+                .map(|(i, s)| (i, s.as_str())),
+        }
+    }
+
     /// The numbers of a column (None for a text or absent column).
     pub fn numbers(&self, name: &str) -> Option<&[f64]> {
         match self.column(name)? {
@@ -77,8 +89,14 @@ impl Frame {
     /// Reads a CSV written by [`Frame::to_csv`]: a column whose cells all parse as numbers
     /// (empty = NaN) is numeric, any other is text.
     pub fn from_csv(text: &str, what: &str) -> Result<Frame, String> {
+        Self::from_delimited(text, what, b',')
+    }
+
+    /// [`Frame::from_csv`] with another delimiter (`;` for a decimal-comma locale's files).
+    pub fn from_delimited(text: &str, what: &str, delimiter: u8) -> Result<Frame, String> {
         let mut r = csv::ReaderBuilder::new()
             .flexible(false)
+            .delimiter(delimiter)
             .from_reader(text.trim_start_matches('\u{feff}').as_bytes());
         let names: Vec<String> = r
             .headers()

@@ -5,10 +5,9 @@
 //! and Python use, so `--set a.b=v` means the same thing everywhere.
 
 use crate::error::Error;
-use crate::points::read_points;
 use serde_value::Value;
 use std::path::{Path, PathBuf};
-use vtrack_core::config::{fields, path, Config, Valid, WheelDefect};
+use vtrack_core::config::{fields, path, Config, ConfigError, Valid, WheelDefect};
 use vtrack_core::presets;
 
 /// Where a configuration comes from.
@@ -58,8 +57,8 @@ pub fn load(source: Source<'_>, sets: &[String]) -> Result<Loaded, Error> {
         ),
     };
     apply_sets(&mut config, sets)?;
-    read_side_files(&mut config, &dir)?;
-    let config = config.validate()?;
+    let traced = read_side_files_traced(&mut config, &dir)?;
+    let config = config.validate().map_err(|e| locate(e, &traced))?;
     Ok(Loaded {
         config,
         preset: if sets.is_empty() {
@@ -130,25 +129,82 @@ pub fn apply_sets(config: &mut Config, sets: &[String]) -> Result<(), Error> {
 /// configuration (saved with the results): the file names are dropped, so that the saved
 /// configuration, rerun, does not load them twice.
 pub fn read_side_files(config: &mut Config, dir: &Path) -> Result<(), Error> {
+    read_side_files_traced(config, dir).map(|_| ())
+}
+
+/// Where the points of a configuration list came from: the list's path
+/// (`rail_geometry.points`), the key that named the file (`rail_geometry.csv`), the file, and
+/// the file line of each point of the list (None for a point given in the configuration).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SideFile {
+    pub list: String,
+    pub key: String,
+    pub file: PathBuf,
+    pub lines: Vec<Option<u64>>,
+}
+
+/// [`read_side_files`], saying where each point came from.
+pub fn read_side_files_traced(config: &mut Config, dir: &Path) -> Result<Vec<SideFile>, Error> {
+    let mut traced = Vec::new();
     if let Some(csv) = config.rail_geometry.csv.take() {
-        let pts = read_points(&dir.join(&csv), "rail_geometry.csv")?;
-        config.rail_geometry.points.extend(pts);
-        config
-            .rail_geometry
-            .points
-            .sort_by(|a, b| a[0].total_cmp(&b[0]));
+        let file = dir.join(&csv);
+        let text = std::fs::read_to_string(&file).map_err(|e| Error::read(&file, e))?;
+        let (pts, lines) = crate::points::parse_points_lines(&text, &file, "rail_geometry.csv")?;
+        let pts_g = &mut config.rail_geometry.points;
+        let mut all: Vec<([f64; 2], Option<u64>)> = pts_g.iter().map(|p| (*p, None)).collect();
+        all.extend(pts.into_iter().zip(lines.into_iter().map(Some)));
+        all.sort_by(|a, b| a.0[0].total_cmp(&b.0[0]));
+        *pts_g = all.iter().map(|a| a.0).collect();
+        traced.push(SideFile {
+            list: "rail_geometry.points".into(),
+            key: "rail_geometry.csv".into(),
+            file,
+            lines: all.iter().map(|a| a.1).collect(),
+        });
     }
     for (i, d) in config.wheel.defects.iter_mut().enumerate() {
         if let WheelDefect::Measured { points, csv, .. } = d {
             if let Some(name) = csv.take() {
-                points.extend(read_points(
-                    &dir.join(&name),
-                    &format!("wheel.defects[{i}].csv"),
-                )?);
+                let file = dir.join(&name);
+                let key = format!("wheel.defects[{i}].csv");
+                let text = std::fs::read_to_string(&file).map_err(|e| Error::read(&file, e))?;
+                let (pts, lines) = crate::points::parse_points_lines(&text, &file, &key)?;
+                let mut all_lines: Vec<Option<u64>> = vec![None; points.len()];
+                all_lines.extend(lines.into_iter().map(Some));
+                points.extend(pts);
+                traced.push(SideFile {
+                    list: format!("wheel.defects[{i}].points"),
+                    key,
+                    file,
+                    lines: all_lines,
+                });
             }
         }
     }
-    Ok(())
+    Ok(traced)
+}
+
+/// A validation error whose fields are points read from side files, each renamed by the
+/// file and line the point came from (`rail_geometry.csv, u.csv:4`).
+pub fn locate(mut e: ConfigError, files: &[SideFile]) -> ConfigError {
+    for f in &mut e.0 {
+        for s in files {
+            let Some(rest) = f.path.strip_prefix(&s.list) else {
+                continue;
+            };
+            let Some(k) = rest
+                .strip_prefix('[')
+                .and_then(|r| r.strip_suffix(']'))
+                .and_then(|k| k.parse::<usize>().ok())
+            else {
+                continue;
+            };
+            if let Some(Some(line)) = s.lines.get(k) {
+                f.path = format!("{}, {}:{line}", s.key, s.file.display());
+            }
+        }
+    }
+    e
 }
 
 /// The configuration as TOML with every field explained (unit, allowed range, meaning).

@@ -45,6 +45,15 @@ pub fn read_points(path: &Path, field: &str) -> Result<Vec<[f64; 2]>, Error> {
 
 /// Parses the text of a points file (see [`read_points`]).
 pub fn parse_points(text: &str, path: &Path, field: &str) -> Result<Vec<[f64; 2]>, Error> {
+    parse_points_lines(text, path, field).map(|(p, _)| p)
+}
+
+/// [`parse_points`] with the file line of each point.
+pub fn parse_points_lines(
+    text: &str,
+    path: &Path,
+    field: &str,
+) -> Result<(Vec<[f64; 2]>, Vec<u64>), Error> {
     let bad = |line: u64, column: Option<String>, message: String| Error::Csv {
         path: path.to_path_buf(),
         line,
@@ -54,6 +63,7 @@ pub fn parse_points(text: &str, path: &Path, field: &str) -> Result<Vec<[f64; 2]
     };
     let delimiter = detect_delimiter(text);
     let mut pts = Vec::new();
+    let mut lines = Vec::new();
     let mut names: Option<[String; 2]> = None;
     for (k, rec) in reader(text, delimiter).records().enumerate() {
         let rec = rec.map_err(|e| {
@@ -106,6 +116,7 @@ pub fn parse_points(text: &str, path: &Path, field: &str) -> Result<Vec<[f64; 2]
             xy[j] = v;
         }
         pts.push(xy);
+        lines.push(line);
     }
     if pts.len() < 2 {
         return Err(bad(
@@ -114,7 +125,7 @@ pub fn parse_points(text: &str, path: &Path, field: &str) -> Result<Vec<[f64; 2]
             format!("{} point(s); at least two are needed", pts.len()),
         ));
     }
-    Ok(pts)
+    Ok((pts, lines))
 }
 
 /// The message of a CSV error without the crate's position prefix.

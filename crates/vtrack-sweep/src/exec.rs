@@ -9,7 +9,7 @@ use crate::case::{self, Case};
 use crate::definition::{Definition, ImpactPosition, Keep, Mode};
 use crate::plan::{self, CaseSpec};
 use crate::record::{outputs, Recorder};
-use std::collections::{BTreeMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -128,10 +128,12 @@ pub struct Status {
 }
 
 /// What a finished (or stopped) sweep did.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Outcome {
     pub status: Status,
     pub stopped: bool,
+    /// Files in `cases/` that are not committed cases (they ran again).
+    pub warnings: Vec<String>,
 }
 
 const CASES: &str = "cases";
@@ -145,20 +147,70 @@ fn case_file(index: usize, id: &str) -> String {
     format!("{index:06}-{id}.json")
 }
 
-/// The ids of the cases committed in `dir`.
-pub fn committed(dir: &Path) -> HashSet<String> {
-    let mut ids = HashSet::new();
-    if let Ok(rd) = std::fs::read_dir(dir.join(CASES)) {
-        for e in rd.flatten() {
-            let n = e.file_name().to_string_lossy().into_owned();
-            if let Some(stem) = n.strip_suffix(".json") {
-                if let Some((_, id)) = stem.split_once('-') {
-                    ids.insert(id.to_string());
-                }
+/// The file that says which part of a sweep a folder holds (`K/N`; `1/N` … `N/N` for shards,
+/// `1/1` for a whole sweep).
+pub const SHARD_FILE: &str = "shard";
+
+/// The cases committed in a folder, by id, and what in `cases/` is not a committed case.
+#[derive(Clone, Debug, Default)]
+pub struct Committed {
+    pub rows: HashMap<String, Row>,
+    /// One line per file that is not a readable row (damaged, foreign, misnamed): such a
+    /// case counts as not committed and runs again.
+    pub warnings: Vec<String>,
+}
+
+/// Reads every committed case of `dir` (`cases/INDEX-ID.json`): a file that cannot be read
+/// or parsed, or whose row's id is not the one in its name, is not committed (a warning).
+pub fn read_committed(dir: &Path) -> Committed {
+    let mut out = Committed::default();
+    let Ok(rd) = std::fs::read_dir(dir.join(CASES)) else {
+        return out;
+    };
+    let mut files: Vec<PathBuf> = rd
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    for p in files {
+        let name_id = p
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .and_then(|s| s.split_once('-'))
+            .map(|(_, id)| id.to_string());
+        let row = std::fs::read_to_string(&p)
+            .map_err(|e| e.to_string())
+            .and_then(|t| serde_json::from_str::<Row>(&t).map_err(|e| e.to_string()));
+        match (row, name_id) {
+            (Ok(r), Some(id)) if r.id == id => {
+                out.rows.entry(r.id.clone()).or_insert(r);
             }
+            (Ok(r), _) => out.warnings.push(format!(
+                "{}: holds case {}, not the one its name says; run again",
+                p.display(),
+                r.id
+            )),
+            (Err(e), _) => out.warnings.push(format!(
+                "{}: not a committed case ({e}); run again",
+                p.display()
+            )),
         }
     }
-    ids
+    out
+}
+
+/// The ids of the cases committed in `dir` (readable rows only).
+pub fn committed(dir: &Path) -> HashSet<String> {
+    read_committed(dir).rows.into_keys().collect()
+}
+
+/// The id of planned case `i`.
+fn id_of(sweep: &Sweep, i: usize) -> String {
+    match &sweep.cases[i] {
+        Ok(c) => c.id.clone(),
+        Err((s, _)) => invalid_id(s),
+    }
 }
 
 /// Runs the sweep into `dir` (created), calling `progress` about five times a second.
@@ -173,26 +225,34 @@ pub fn run(
         .map_err(|e| format!("cannot create {}: {e}", cases_dir.display()))?;
     run_dir::write_atomic(dir, "sweep.toml", sweep.definition.to_toml().as_bytes())
         .map_err(|e| e.to_string())?;
-    let done_ids = committed(dir);
+    let shard_text = options
+        .shard
+        .map_or("1/1".to_string(), |(k, n)| format!("{k}/{n}"));
+    run_dir::write_atomic(dir, SHARD_FILE, format!("{shard_text}\n").as_bytes())
+        .map_err(|e| e.to_string())?;
+    let com = read_committed(dir);
     let in_shard = |i: usize| {
         options.shard.is_none_or(|(k, n)| i % n == k - 1)
             && options.indices.as_ref().is_none_or(|ix| ix.contains(&i))
     };
     let mut todo = Vec::new();
     let mut status = Status::default();
-    for (i, c) in sweep.cases.iter().enumerate() {
+    // A configuration planned twice (a repeated value, an axis the mode overrides) runs once;
+    // its twins take its row, each under its own index.
+    let mut scheduled = HashSet::new();
+    let mut twins = 0;
+    for i in 0..sweep.cases.len() {
         if !in_shard(i) {
             continue;
         }
         status.total += 1;
-        let id = match c {
-            Ok(case) => case.id.clone(),
-            Err((s, _)) => invalid_id(s),
-        };
-        if done_ids.contains(&id) {
+        let id = id_of(sweep, i);
+        if com.rows.contains_key(&id) {
             status.resumed += 1;
-        } else {
+        } else if scheduled.insert(id) {
             todo.push(i);
+        } else {
+            twins += 1;
         }
     }
     let next = AtomicUsize::new(0);
@@ -257,15 +317,22 @@ pub fn run(
     status.failed = failed.load(Ordering::Relaxed);
     status.elapsed = t0.elapsed();
     let stopped = status.done < todo.len();
+    if !stopped {
+        status.done += twins;
+    }
     if options.write_tables {
         write_tables(sweep, dir)?;
     }
-    Ok(Outcome { status, stopped })
+    Ok(Outcome {
+        status,
+        stopped,
+        warnings: com.warnings,
+    })
 }
 
 /// The id of an invalid case (no configuration to hash): its values.
 fn invalid_id(s: &CaseSpec) -> String {
-    let text = format!("invalid {} {}", s.index, describe(s));
+    let text = format!("invalid {}", describe(s));
     format!("{:016x}", case::fnv1a(text.as_bytes()))
 }
 
@@ -522,37 +589,30 @@ pub fn run_batch(
     }
 }
 
-/// The committed rows of `dir` that belong to this sweep's plan, in plan order.
+/// The committed rows of `dir` for this sweep's plan: one per planned case that is
+/// committed, in plan order, under the plan's index and with the plan's inputs (a row
+/// committed under another index, or shared by two planned cases of one configuration, is
+/// renumbered).
 pub fn rows(sweep: &Sweep, dir: &Path) -> Result<Vec<Row>, String> {
-    let wanted: HashSet<String> = sweep
-        .cases
-        .iter()
-        .map(|c| match c {
-            Ok(c) => c.id.clone(),
-            Err((s, _)) => invalid_id(s),
-        })
-        .collect();
+    Ok(plan_rows(sweep, &read_committed(dir).rows))
+}
+
+/// The rows of the plan found in `found`, by id, renumbered.
+fn plan_rows(sweep: &Sweep, found: &HashMap<String, Row>) -> Vec<Row> {
     let mut out = Vec::new();
-    let Ok(rd) = std::fs::read_dir(dir.join(CASES)) else {
-        return Ok(out);
-    };
-    let mut files: Vec<PathBuf> = rd
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    files.sort();
-    for p in files {
-        let text =
-            std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
-        let row: Row = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?;
-        if wanted.contains(&row.id) {
-            out.push(row);
+    for (i, c) in sweep.cases.iter().enumerate() {
+        let spec = match c {
+            Ok(c) => &c.spec,
+            Err((s, _)) => s,
+        };
+        if let Some(r) = found.get(&id_of(sweep, i)) {
+            let mut r = r.clone();
+            r.index = i;
+            r.inputs = inputs(spec);
+            out.push(r);
         }
     }
-    out.sort_by_key(|r| r.index);
-    out.dedup_by_key(|r| r.index);
-    Ok(out)
+    out
 }
 
 /// Writes `cases.csv` and `cases.parquet` from the committed rows.
@@ -569,22 +629,113 @@ pub fn write_tables(sweep: &Sweep, dir: &Path) -> Result<(), String> {
     run_dir::write_atomic(dir, "cases.parquet", &pq).map_err(|e| e.to_string())
 }
 
-/// Joins the committed cases of several folders (shards of one sweep) into `out`.
-pub fn merge(sweep: &Sweep, parts: &[PathBuf], out: &Path) -> Result<usize, String> {
+/// What a merge found: planned cases, found, and the indices of those missing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Merged {
+    pub planned: usize,
+    pub found: usize,
+    pub missing: Vec<usize>,
+}
+
+/// Joins the folders of a sharded sweep into `out`. Every part is read first (its shard
+/// `K/N`, every committed case): parts of different shard counts, a shard given twice, a
+/// damaged case file, or (unless `allow_missing`) a shard or case missing refuse the merge
+/// before anything is written.
+pub fn merge(
+    sweep: &Sweep,
+    parts: &[PathBuf],
+    out: &Path,
+    allow_missing: bool,
+) -> Result<Merged, String> {
+    let mut shards: Vec<(usize, usize)> = Vec::new();
+    let mut found: HashMap<String, Row> = HashMap::new();
+    for p in parts {
+        let text = std::fs::read_to_string(p.join(SHARD_FILE)).unwrap_or_else(|_| "1/1".into());
+        let shard = text
+            .trim()
+            .split_once('/')
+            .and_then(|(k, n)| Some((k.parse::<usize>().ok()?, n.parse::<usize>().ok()?)))
+            .filter(|&(k, n)| k >= 1 && k <= n)
+            .ok_or_else(|| {
+                format!(
+                    "{}: '{}' is not a shard K/N",
+                    p.join(SHARD_FILE).display(),
+                    text.trim()
+                )
+            })?;
+        if let Some((_, n)) = shards.first() {
+            if *n != shard.1 {
+                return Err(format!(
+                    "{} holds shard {}/{}, the first part one of {n}: parts of different shardings do not merge",
+                    p.display(),
+                    shard.0,
+                    shard.1
+                ));
+            }
+        }
+        if shards.contains(&shard) {
+            return Err(format!(
+                "{} holds shard {}/{} again: each shard once",
+                p.display(),
+                shard.0,
+                shard.1
+            ));
+        }
+        shards.push(shard);
+        let com = read_committed(p);
+        if let Some(w) = com.warnings.first() {
+            return Err(format!("{w} (repair or rerun that part before merging)"));
+        }
+        found.extend(com.rows);
+    }
+    let n = shards.first().map_or(1, |s| s.1);
+    let absent: Vec<usize> = (1..=n)
+        .filter(|k| !shards.iter().any(|s| s.0 == *k))
+        .collect();
+    let rows = plan_rows(sweep, &found);
+    let missing: Vec<usize> = (0..sweep.cases.len())
+        .filter(|&i| !rows.iter().any(|r| r.index == i))
+        .collect();
+    if !allow_missing && (!absent.is_empty() || !missing.is_empty()) {
+        let shards_text = if absent.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "shard {} of {n} not given; ",
+                absent
+                    .iter()
+                    .map(|k| k.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        };
+        let list: Vec<String> = missing.iter().take(20).map(|i| i.to_string()).collect();
+        return Err(format!(
+            "{shards_text}{} of {} planned cases not found (cases {}{}); --allow-missing merges what there is",
+            missing.len(),
+            sweep.cases.len(),
+            list.join(", "),
+            if missing.len() > 20 { ", …" } else { "" }
+        ));
+    }
     let cases_dir = out.join(CASES);
     std::fs::create_dir_all(&cases_dir)
         .map_err(|e| format!("cannot create {}: {e}", cases_dir.display()))?;
     run_dir::write_atomic(out, "sweep.toml", sweep.definition.to_toml().as_bytes())
         .map_err(|e| e.to_string())?;
-    let mut n = 0;
-    for p in parts {
-        for row in rows(sweep, p)? {
-            let text = serde_json::to_string_pretty(&row).unwrap_or_default();
+    run_dir::write_atomic(out, SHARD_FILE, b"1/1\n").map_err(|e| e.to_string())?;
+    let mut written = HashSet::new();
+    for row in &rows {
+        if written.insert(row.id.clone()) {
+            let text = serde_json::to_string_pretty(row).unwrap_or_default();
             run_dir::write_atomic(&cases_dir, &case_file(row.index, &row.id), text.as_bytes())
                 .map_err(|e| e.to_string())?;
-            n += 1;
         }
     }
     write_tables(sweep, out)?;
-    Ok(n)
+    Ok(Merged {
+        planned: sweep.cases.len(),
+        found: rows.len(),
+        missing,
+    })
 }

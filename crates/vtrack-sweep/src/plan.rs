@@ -80,6 +80,9 @@ fn range(a: &Axis) -> Result<(f64, f64, Option<usize>), String> {
     if a.count == Some(0) {
         return Err(format!("axis {}: count = 0", a.key));
     }
+    if let Some(n) = a.count.filter(|&n| n > MAX_CASES) {
+        return Err(too_many(&format!("axis {}: count = {n}", a.key)));
+    }
     Ok((lo, hi, a.count))
 }
 
@@ -140,8 +143,17 @@ fn dimensions(d: &Definition) -> Result<Vec<Vec<usize>>, String> {
     Ok(dims)
 }
 
-/// Most cases a plan may have.
-pub const MAX_CASES: usize = 10_000_000;
+/// Most cases a plan may have: every case is prepared (its configuration validated and
+/// hashed) before the first one runs, about 1.1 kB of memory and 0.3 ms each, so a million
+/// cases hold about 1.1 GB and take minutes to prepare; more is split into shards or sweeps.
+pub const MAX_CASES: usize = 1_000_000;
+
+/// The message of a plan that is too large.
+fn too_many(what: &str) -> String {
+    format!(
+        "{what}: allowed at most {MAX_CASES} cases (each case is prepared before the first runs, about 1.1 kB and 0.3 ms each); split the sweep into several, or run it in shards"
+    )
+}
 
 /// Every case of the definition.
 pub fn expand(d: &Definition) -> Result<Vec<CaseSpec>, String> {
@@ -186,7 +198,8 @@ pub fn expand(d: &Definition) -> Result<Vec<CaseSpec>, String> {
                 .try_fold(1usize, |acc, p| acc.checked_mul(p.len()));
             match total {
                 Some(t) if t <= MAX_CASES => {}
-                _ => return Err(format!("the grid has more than {MAX_CASES} cases")),
+                Some(t) => return Err(too_many(&format!("the grid has {t} cases"))),
+                None => return Err(too_many("the grid's case count overflows")),
             }
             rows.push(Vec::new());
             for p in &per_dim {
@@ -203,10 +216,13 @@ pub fn expand(d: &Definition) -> Result<Vec<CaseSpec>, String> {
         }
         Sampling::LatinHypercube | Sampling::Sobol => {
             let n = d.samples;
-            if n == 0 || n > MAX_CASES {
+            if n == 0 {
                 return Err(format!(
-                    "samples = {n}: allowed [1, {MAX_CASES}] with sampling"
+                    "samples = 0: allowed [1, {MAX_CASES}] with sampling"
                 ));
+            }
+            if n > MAX_CASES {
+                return Err(too_many(&format!("samples = {n}")));
             }
             let points = if d.sampling == Sampling::Sobol {
                 sobol(n, dims.len())?

@@ -125,6 +125,26 @@ pub struct Agreement {
     pub limits: (f64, f64),
 }
 
+/// Why [`agreement`] gives none for these values (None where it gives one).
+pub fn why_no_agreement(predicted: &[f64], measured: &[f64]) -> Option<String> {
+    let n = predicted.len();
+    if n < 3 || measured.len() != n {
+        return Some(format!("{n} pairs: at least 3 are needed"));
+    }
+    let d: Vec<f64> = predicted.iter().zip(measured).map(|(p, m)| p - m).collect();
+    if variance(measured) <= 0.0 {
+        return Some(format!(
+            "the {n} measured peaks are all equal: no spread to compare variances"
+        ));
+    }
+    if variance(&d) <= 0.0 {
+        return Some(format!(
+            "the {n} differences KAM − measured are all equal: no spread for the t-test"
+        ));
+    }
+    None
+}
+
 /// The statistics of the module doc; None with fewer than 3 pairs or no spread.
 pub fn agreement(predicted: &[f64], measured: &[f64]) -> Option<Agreement> {
     let n = predicted.len();

@@ -35,18 +35,23 @@ struct Level {
 }
 
 impl Level {
-    fn new(speed: f64, mut nodes: Vec<(f64, f64)>) -> Self {
+    /// The level of the distinct lengths among `nodes`, if there are at least
+    /// [`MIN_LENGTHS`] of them (PCHIP's end slopes need three).
+    fn new(speed: f64, mut nodes: Vec<(f64, f64)>) -> Option<Self> {
         nodes.sort_by(|a, b| a.0.total_cmp(&b.0));
         nodes.dedup_by(|a, b| a.0 == b.0);
+        if nodes.len() < MIN_LENGTHS {
+            return None;
+        }
         let (length, force): (Vec<f64>, Vec<f64>) = nodes.into_iter().unzip();
         let mut slope = vec![0.0; length.len()];
         pchip_slopes(&length, &force, &mut slope);
-        Self {
+        Some(Self {
             speed,
             length,
             force,
             slope,
-        }
+        })
     }
 
     fn at(&self, l: f64) -> f64 {
@@ -308,8 +313,7 @@ impl ForceTables {
                     k += 1;
                 }
                 let nodes: Vec<(f64, f64)> = rows[i..k].iter().map(|x| (x.1, x.2)).collect();
-                let level = Level::new(rows[i].0, nodes);
-                if level.length.len() >= MIN_LENGTHS {
+                if let Some(level) = Level::new(rows[i].0, nodes) {
                     used += k - i;
                     rows[i..k].iter().for_each(|x| {
                         if x.3.is_finite() {
@@ -554,5 +558,48 @@ mod tests {
         let long = ImpactInput::chord(60.0 / 3.6, 0.15, 0.46, 100e3);
         assert!(t.f_max(&long).is_nan());
         assert!(t.violations(&long)[0].contains("flat length = 150.0 mm"));
+    }
+
+    /// Hardening, defect 3: a speed level with one flat length (the others failed) panicked
+    /// in the PCHIP slopes before the minimum-lengths filter; a one-row table too.
+    #[test]
+    fn a_level_with_one_length_is_skipped_and_a_one_row_table_refused() {
+        let mut f = frame(smooth);
+        // Every case at 100 km/h but the 60 mm one failed.
+        let Column::Num(v) = &f.columns[1].1 else {
+            unreachable!()
+        };
+        let Column::Num(l) = &f.columns[4].1 else {
+            unreachable!()
+        };
+        let fail: Vec<bool> = v
+            .iter()
+            .zip(l)
+            .map(|(v, l)| *v == 100.0 && (*l - 0.06).abs() > 1e-9)
+            .collect();
+        if let Column::Text(s) = &mut f.columns[0].1 {
+            for (s, bad) in s.iter_mut().zip(&fail) {
+                if *bad {
+                    *s = "failed".into();
+                }
+            }
+        }
+        let t = ForceTables::from_frame(&f, Relation::Chord, "t").unwrap();
+        assert_eq!(
+            t.tables[0].speeds().len(),
+            4,
+            "the 100 km/h level is left out"
+        );
+        assert!(t.curve(100.0 / 3.6, 0.46, 100e3).is_none());
+        // One row: no level at all, a message instead of a panic.
+        let mut one = frame(smooth);
+        for (_, c) in &mut one.columns {
+            match c {
+                Column::Num(x) => x.truncate(1),
+                Column::Text(x) => x.truncate(1),
+            }
+        }
+        let e = ForceTables::from_frame(&one, Relation::Chord, "t").unwrap_err();
+        assert!(e.contains("no speed with at least 3 flat lengths"), "{e}");
     }
 }

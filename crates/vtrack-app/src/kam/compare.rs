@@ -30,6 +30,14 @@ pub fn compare(dir: &Path, calibration: Option<&Path>, out: Option<PathBuf>) -> 
     })?;
     let t = r.series.column("time_s").unwrap_or_default();
     let f = r.series.column("contact_force_n").unwrap_or_default();
+    if let Some(i) = f.iter().position(|x| !x.is_finite()) {
+        return Err(invalid(format!(
+            "{}: the contact force is not a finite number at t = {} s (row {} of the time series): not a run vtrack wrote",
+            dir.display(),
+            t.get(i).copied().unwrap_or(f64::NAN),
+            i + 1
+        )));
+    }
     if t.len() < 4 {
         return Err(invalid(format!(
             "{}: the time series is too short",

@@ -18,8 +18,10 @@ fn invalid(m: impl Into<String>) -> Error {
     Error::invalid(m)
 }
 
-/// The impacts of a sweep's table as samples (ok rows with a flat and a positive F_max).
-fn samples(dir: &Path) -> Result<(Vec<Sample>, String)> {
+/// The impacts of a sweep's table as samples (ok rows with a flat and a positive F_max),
+/// its title, and the rows left out because a value is outside what an impact can be, each
+/// named by line and column.
+fn samples(dir: &Path) -> Result<(Vec<Sample>, String, Vec<String>)> {
     let csv = dir.join("cases.csv");
     let text = std::fs::read_to_string(&csv).map_err(|e| {
         usage(format!(
@@ -52,8 +54,55 @@ fn samples(dir: &Path) -> Result<(Vec<Sample>, String)> {
         _ => vec![true; f.rows()],
     };
     let mut out = Vec::new();
+    let mut bad = Vec::new();
     for i in 0..f.rows() {
         if !ok[i] || fm[i].is_nan() || fm[i] <= 0.0 || l[i].is_nan() || l[i] <= 0.0 {
+            continue;
+        }
+        // What a row must hold to be an impact (the ranges of the configuration's fields).
+        let checks: [(&str, f64, bool, &str); 6] = [
+            (
+                "speed_kmh",
+                v[i],
+                v[i] > 0.0 && v[i] <= 500.0,
+                "(0, 500] km/h",
+            ),
+            (
+                "wheel_radius_m",
+                r[i],
+                (0.2..=1.0).contains(&r[i]),
+                "[0.2, 1.0] m",
+            ),
+            (
+                "flat_length_m",
+                l[i],
+                l[i] < r[i],
+                "shorter than the wheel radius",
+            ),
+            (
+                "flat_depth_m",
+                d[i],
+                d[i] > 0.0 && d[i] <= vtrack_core::flat::chord_depth(l[i], r[i]) * (1.0 + 1e-6),
+                "(0, the chord depth]",
+            ),
+            (
+                "static_wheel_load_n",
+                p[i],
+                p[i] > 0.0 && p[i] <= 1e6,
+                "(0, 1e6] N",
+            ),
+            (
+                "impact_force_above_static_n",
+                fm[i],
+                fm[i] <= 1e8,
+                "(0, 1e8] N",
+            ),
+        ];
+        if let Some((name, x, _, allowed)) = checks.iter().find(|c| !(c.1.is_finite() && c.2)) {
+            bad.push(format!(
+                "line {}, column {name} = {x}: allowed {allowed}",
+                i + 2
+            ));
             continue;
         }
         let shape = match (xi, n1, n2, l0) {
@@ -87,7 +136,26 @@ fn samples(dir: &Path) -> Result<(Vec<Sample>, String)> {
         .find_map(|l| l.strip_prefix("title = "))
         .map(|t| t.trim_matches('"').to_string())
         .unwrap_or_else(|| dir.display().to_string());
-    Ok((out, title))
+    Ok((out, title, bad))
+}
+
+/// The report lines of the rows a table's fit left out.
+fn skipped_text(file: &Path, bad: &[String]) -> String {
+    if bad.is_empty() {
+        return String::new();
+    }
+    let mut s = format!(
+        "  left out {} rows of {} (not an impact):\n",
+        bad.len(),
+        file.join("cases.csv").display()
+    );
+    for b in bad.iter().take(10) {
+        s.push_str(&format!("    {b}\n"));
+    }
+    if bad.len() > 10 {
+        s.push_str(&format!("    … {} more\n", bad.len() - 10));
+    }
+    s
 }
 
 /// Fits both readings to the sweep's impacts, keeps the one asked (or the better by
@@ -104,32 +172,51 @@ pub fn fit(o: &FitOptions) -> Result<Report> {
     if !(2..=20).contains(&folds) {
         return Err(invalid(format!("--folds = {folds}: allowed 2–20")));
     }
-    let (s, title) = samples(dir)?;
+    let (s, title, bad) = samples(dir)?;
     let source = format!(
         "vtrack sweep {} ({} impacts); regenerate: vtrack kam fit {}",
         dir.display(),
         s.len(),
         dir.display()
     );
+    let per_fold = |e: String| {
+        invalid(format!(
+            "{e}: with --folds {folds} each fold is fitted on {} of the {} impacts; use more folds (up to 20) or a larger sweep",
+            s.len() - s.len().div_ceil(folds),
+            s.len()
+        ))
+    };
     let mut fitted = Vec::new();
     for r in [Reading::R1, Reading::R3] {
         let c = calibration::fit_reading(r, &s, title.clone(), source.clone()).map_err(invalid)?;
-        let q = calibration::quality(&c, &s, folds).map_err(invalid)?;
+        let q = calibration::quality(&c, &s, folds).map_err(per_fold)?;
         fitted.push((c, q));
     }
-    let pick = match reading {
-        "r1" => 0,
-        "r3" => 1,
-        "best" => usize::from(fitted[1].1.cv_mean_abs_rel < fitted[0].1.cv_mean_abs_rel),
-        other => return Err(invalid(format!("--reading = {other}: one of r1, r3, best"))),
-    };
+    let (e1, e3) = (fitted[0].1.cv_mean_abs_rel, fitted[1].1.cv_mean_abs_rel);
+    let pick =
+        match reading {
+            "r1" => 0,
+            "r3" => 1,
+            // A reading whose error is not a number never wins.
+            "best" => match (e1.is_finite(), e3.is_finite()) {
+                (true, true) => usize::from(e3 < e1),
+                (true, false) => 0,
+                (false, true) => 1,
+                (false, false) => return Err(invalid(
+                    "neither reading gives a finite cross-validated error: no calibration written",
+                )),
+            },
+            other => return Err(invalid(format!("--reading = {other}: one of r1, r3, best"))),
+        };
     let other_q = fitted[1 - pick].1.clone();
     let (mut cal, q) = fitted.swap_remove(pick);
     cal.quality = q;
     cal.other_reading = Some(other_q);
     let mut text = String::new();
+    let mut skipped = skipped_text(dir, &bad);
     if let Some(w) = worn {
-        let (ws, _) = samples(w)?;
+        let (ws, _, wbad) = samples(w)?;
+        skipped.push_str(&skipped_text(w, &wbad));
         calibration::fit_depth(&mut cal, &ws, folds).map_err(invalid)?;
         cal.source.push_str(&format!(
             "; depth correction: {} worn-flat impacts of {}",
@@ -139,7 +226,8 @@ pub fn fit(o: &FitOptions) -> Result<Report> {
     }
     let hold = match holdout {
         Some(h) => {
-            let (hs, _) = samples(h)?;
+            let (hs, _, hbad) = samples(h)?;
+            skipped.push_str(&skipped_text(h, &hbad));
             let inputs: Vec<ImpactInput> = hs.iter().map(|x| x.input).collect();
             let mut pred = vec![0.0; hs.len()];
             cal.f_max_batch(&inputs, &mut pred);
@@ -163,6 +251,7 @@ pub fn fit(o: &FitOptions) -> Result<Report> {
         100.0 * cal.quality.cv_mean_abs_rel,
         100.0 * cal.other_reading.as_ref().map_or(f64::NAN, |q| q.cv_mean_abs_rel)
     );
+    text.push_str(&skipped);
     match (&cal.r1, &cal.r3) {
         (Some(r1), _) => {
             let _ = writeln!(
@@ -242,6 +331,12 @@ pub fn fit(o: &FitOptions) -> Result<Report> {
         );
     }
     let _ = writeln!(text, "  domain: {}", cal.domain.describe());
+    // Never a calibration with a number a prediction cannot use.
+    cal.check().map_err(|e| {
+        invalid(format!(
+            "the fit is not usable, no calibration written: {e} (a --worn sweep of new flats only has no depth to fit)"
+        ))
+    })?;
     // The calibration, then its plots.
     let parent = out
         .parent()

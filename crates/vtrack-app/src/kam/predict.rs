@@ -104,8 +104,19 @@ fn vehicle(p: &PredictOptions) -> Result<Vehicle> {
         Some(m) => return Err(invalid(format!("--mass-kg = {m}: must be positive"))),
         None => vtrack_impact::unsprung_mass(&reference),
     };
+    // Physical bounds of a track (a stiffness of 1e12 N/m is a rigid rail; a track mass
+    // of 1e6 kg is a bridge): beyond them the formulas only overflow.
+    let bounded = |t: &[f64]| {
+        t.len() == 4
+            && t.iter().all(|x| x.is_finite() && *x >= 0.0)
+            && t[0] > 0.0
+            && t[0] <= 1e12
+            && t[1] <= 1e9
+            && t[2] <= 1e6
+            && t[3] <= 1e6
+    };
     let track = match &p.track {
-        Some(t) if t.len() == 4 && t.iter().all(|x| x.is_finite() && *x >= 0.0) && t[0] > 0.0 => {
+        Some(t) if bounded(t) => {
             JenkinsTrack {
                 stiffness: t[0],
                 damping: t[1],
@@ -115,7 +126,7 @@ fn vehicle(p: &PredictOptions) -> Result<Vehicle> {
         }
         Some(t) => {
             return Err(invalid(format!(
-                "--track = {t:?}: four non-negative numbers, stiffness > 0"
+                "--track = {t:?}: four non-negative numbers, stiffness in (0, 1e12] N/m, damping ≤ 1e9 N s/m, masses ≤ 1e6 kg"
             )))
         }
         None => JenkinsTrack::from_config(&reference).map_err(invalid)?,
@@ -196,6 +207,12 @@ fn predict_one(p: &PredictOptions, m: &Methods) -> Result<Report> {
     );
     for method in &m.list {
         let f = m.force(method.as_ref(), &c);
+        if !f.is_finite() {
+            return Err(invalid(format!(
+                "{} gives a non-finite force for this case (F_max = {f}): its inputs are outside what it can describe",
+                method.name()
+            )));
+        }
         let _ = writeln!(
             text,
             "  {:<18} F_max {:>9.1} kN above static, {:>9.1} kN with it",
@@ -279,11 +296,20 @@ fn predict_one(p: &PredictOptions, m: &Methods) -> Result<Report> {
 
 fn predict_batch(p: &PredictOptions, m: &Methods, path: &Path) -> Result<Report> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::read(path, e))?;
-    let f = Frame::from_csv(&text, &path.display().to_string()).map_err(invalid)?;
+    let delimiter = vtrack_io::points::detect_delimiter(&text);
+    let f =
+        Frame::from_delimited(&text, &path.display().to_string(), delimiter).map_err(invalid)?;
     let need = |n: &str| {
+        if let Some((i, cell)) = f.first_non_number(n) {
+            return Err(invalid(format!(
+                "{}, line {}, column {n}: '{cell}' is not a number",
+                path.display(),
+                i + 2
+            )));
+        }
         f.numbers(n).ok_or_else(|| {
             invalid(format!(
-                "{}: no numeric column {n} (columns: speed_kmh, flat_length_mm, radius_m, load_kn, optional depth_mm, psi_rad)",
+                "{}: no column {n} (columns: speed_kmh, flat_length_mm, radius_m, load_kn, optional depth_mm, psi_rad)",
                 path.display()
             ))
         })
@@ -294,7 +320,11 @@ fn predict_batch(p: &PredictOptions, m: &Methods, path: &Path) -> Result<Report>
         need("radius_m")?,
         need("load_kn")?,
     );
-    let (d, psi) = (f.numbers("depth_mm"), f.numbers("psi_rad"));
+    let optional = |n: &str| match f.column(n) {
+        None => Ok(None),
+        Some(_) => need(n).map(Some),
+    };
+    let (d, psi) = (optional("depth_mm")?, optional("psi_rad")?);
     let args: Vec<CaseArgs> = (0..f.rows())
         .map(|i| {
             [
@@ -342,7 +372,17 @@ fn predict_batch(p: &PredictOptions, m: &Methods, path: &Path) -> Result<Report>
             c.psi
         );
         for method in &m.list {
-            let _ = write!(csv, ",{:.6e}", m.force(method.as_ref(), c));
+            let f = m.force(method.as_ref(), c);
+            if !f.is_finite() {
+                return Err(invalid(format!(
+                    "{}, case {:.1} km/h, {:.1} mm: {} gives a non-finite force (F_max = {f}); no predictions written",
+                    path.display(),
+                    c.speed * 3.6,
+                    c.flat_length * 1e3,
+                    method.name()
+                )));
+            }
+            let _ = write!(csv, ",{:.6e}", f);
         }
         let k = m.cal.curve(c);
         let _ = writeln!(
@@ -475,6 +515,19 @@ pub fn kam_cases(
             in_domain: cal.violations(c).is_empty(),
         })
         .collect();
+    if let Some((i, r)) = rows
+        .iter()
+        .enumerate()
+        .find(|(_, r)| !r.curve.f_max.is_finite())
+    {
+        return Err(invalid(format!(
+            "case {i}: KAM gives a non-finite force (F_max = {}) at {:.1} km/h, {:.1} mm: far outside its calibrated domain ({})",
+            r.curve.f_max,
+            r.input.speed * 3.6,
+            r.input.flat_length * 1e3,
+            cal.domain.describe()
+        )));
+    }
     let outside = rows.iter().filter(|r| !r.in_domain).count();
     if outside > 0 && !extrapolate {
         return Err(invalid(format!(

@@ -186,30 +186,16 @@ pub fn summary_text(runs: &[Run]) -> String {
     s
 }
 
-fn csv_cell(c: &str) -> String {
-    if c.contains([',', '"', '\n']) {
-        format!("\"{}\"", c.replace('"', "\"\""))
-    } else {
-        c.to_string()
-    }
-}
-
+/// The summaries as CSV: a quantity per row, a run per column (labels quoted as needed).
 pub fn summary_csv(runs: &[Run]) -> String {
-    let mut s = String::from("quantity");
-    for r in runs {
-        s.push(',');
-        s.push_str(&csv_cell(&r.label));
-    }
-    s.push('\n');
-    for (name, cells) in summary_rows(runs) {
-        s.push_str(&csv_cell(&name));
-        for c in cells {
-            s.push(',');
-            s.push_str(&csv_cell(&c));
-        }
-        s.push('\n');
-    }
-    s
+    let mut head = vec!["quantity"];
+    head.extend(runs.iter().map(|r| r.label.as_str()));
+    vtrack_io::csv_out::to_csv(
+        &head,
+        summary_rows(runs)
+            .into_iter()
+            .map(|(name, cells)| std::iter::once(name).chain(cells).collect::<Vec<_>>()),
+    )
 }
 
 fn html(runs: &[Run], figures: &[(&'static str, Figure)], dirs: &[PathBuf]) -> String {

@@ -193,6 +193,11 @@ pub fn receptance(a: &ReceptanceOptions, loaded: &Case) -> Result<Report> {
             a.from_hz, a.to_hz
         )));
     }
+    // Below 0.1 Hz the track at rest answers as a static spring (its static deflection).
+    if a.from_hz < 0.1 {
+        return Err(Error::option("from_hz", a.from_hz, "≥ 0.1 Hz")
+            .because("below it the track answers as a static spring"));
+    }
     if a.to_hz > 20_000.0 {
         return Err(invalid(format!(
             "--to-hz = {}: allowed up to 20000 Hz (the rail elements do not resolve more)",
@@ -283,6 +288,16 @@ pub fn receptance(a: &ReceptanceOptions, loaded: &Case) -> Result<Report> {
         }
     }
     let limit = read_limit(a)?;
+    if a.hammer && freqs.iter().filter(|&&f| f <= HAMMER_MAX_HZ).count() < 3 {
+        return Err(invalid(format!(
+            "--hammer: needs at least 3 frequencies up to {HAMMER_MAX_HZ} Hz (the pulse's spectrum)"
+        )));
+    }
+    let decay_at = if a.decay {
+        Some(decay_setup(&model, spacing, a)?)
+    } else {
+        None
+    };
     if limit.is_some() && !a.decay {
         return Err(invalid("--decay-limit needs --decay"));
     }
@@ -353,11 +368,11 @@ pub fn receptance(a: &ReceptanceOptions, loaded: &Case) -> Result<Report> {
     .log_log();
     let mut phase = Figure::new("Track receptance: phase", "frequency, Hz", "phase, deg");
     phase.log_x = true;
-    let mut legend = String::new();
+    let mut legend: Vec<[String; 2]> = Vec::new();
     for (k, (c, v)) in curves.iter().zip(&values).enumerate() {
         let mag: Vec<f64> = v.iter().map(|z| z.norm()).collect();
         let (peaks, dips) = extrema(&freqs, &mag, 4);
-        let _ = writeln!(legend, "c{k},{}", c.label);
+        legend.push([format!("c{k}"), c.label.clone()]);
         let _ = writeln!(text, "  c{k} {}:", c.label);
         let near = |f0: f64| {
             let j = freqs.partition_point(|&f| f < f0).min(freqs.len() - 1);
@@ -401,13 +416,13 @@ pub fn receptance(a: &ReceptanceOptions, loaded: &Case) -> Result<Report> {
     write_atomic(
         &a.out,
         "curves.csv",
-        format!("curve,label\n{legend}").as_bytes(),
+        vtrack_io::csv_out::to_csv(&["curve", "label"], &legend).as_bytes(),
     )
     .map_err(io)?;
     write_figure(&a.out, "receptance", &fig).map_err(io)?;
     write_figure(&a.out, "receptance_phase", &phase).map_err(io)?;
-    if a.decay {
-        decay(&track, &model, spacing, a, limit.as_deref(), &mut text)?;
+    if let Some(s) = &decay_at {
+        decay(&track, s, a, limit.as_deref(), &mut text)?;
         files.extend(["decay_rate.csv", "decay_rate.svg/png"]);
     }
     if a.hammer {
@@ -594,16 +609,17 @@ fn io(e: vtrack_io::Error) -> Error {
     Error::from(e)
 }
 
-/// The decay rate with the force at the mid-span nearest the middle, positions of
-/// `DECAY_POSITIONS` (in sleeper spacings) that stay two bays inside the rail end.
-fn decay(
-    track: &TrackAtRest<'_>,
-    model: &Model,
-    spacing: f64,
-    a: &ReceptanceOptions,
-    limit: Option<&[(f64, f64)]>,
-    text: &mut String,
-) -> Result<()> {
+/// Where the decay rate is measured: the force at the mid-span nearest the middle, the
+/// positions of `DECAY_POSITIONS` (in sleeper spacings) that stay two bays inside the rail
+/// end, and the third-octave bands between the frequency limits. Checked before anything is
+/// written.
+struct DecaySetup {
+    at: f64,
+    positions: Vec<f64>,
+    bands: Vec<f64>,
+}
+
+fn decay_setup(model: &Model, spacing: f64, a: &ReceptanceOptions) -> Result<DecaySetup> {
     let length = model.track_length;
     let xs = model
         .sleeper_x
@@ -633,11 +649,28 @@ fn decay(
     }
     let bands = third_octaves(a.from_hz.max(50.0), a.to_hz.min(10_000.0));
     if bands.is_empty() {
-        return Err(invalid(
-            "--decay: no third-octave band between --from-hz and --to-hz",
-        ));
+        return Err(invalid(format!(
+            "--decay: no third-octave band between --from-hz {} and --to-hz {} (the bands run from 50 Hz to 10 kHz)",
+            a.from_hz, a.to_hz
+        )));
     }
-    let dr = track.decay_rates(at, &d, &bands, 8);
+    Ok(DecaySetup {
+        at,
+        positions: d,
+        bands,
+    })
+}
+
+/// The decay rates of `s`, their table, plot and report lines.
+fn decay(
+    track: &TrackAtRest<'_>,
+    s: &DecaySetup,
+    a: &ReceptanceOptions,
+    limit: Option<&[(f64, f64)]>,
+    text: &mut String,
+) -> Result<()> {
+    let (at, d, bands) = (s.at, &s.positions, &s.bands);
+    let dr = track.decay_rates(at, d, bands, 8);
     let mut csv = String::from("band_hz,decay_rate_db_per_m\n");
     let _ = writeln!(
         text,
@@ -689,6 +722,10 @@ fn decay(
     Ok(())
 }
 
+/// Highest frequency of the hammer's FRF, Hz: the 0.5 ms pulse's spectrum falls to half at
+/// ≈ 1.2/pulse.
+const HAMMER_MAX_HZ: f64 = 700.0;
+
 /// A 1 kN, 0.5 ms half-sine hammer blow at the curve's force position, 2 s of Newmark at
 /// 40 µs on the same matrices; its FRF (DFT of response over DFT of force) beside the
 /// receptance, and their strongest resonance compared.
@@ -703,8 +740,7 @@ fn hammer(
     use vtrack_core::receptance::Complex64;
     let (dt, pulse) = (4e-5, 5e-4);
     let (time, force, resp) = track.hammer(c.at, &[c.response], 1e3, pulse, dt, 2.0);
-    // The pulse's spectrum falls to half at ≈ 1.2/pulse: the FRF is kept below 700 Hz.
-    let fmax = 700.0;
+    let fmax = HAMMER_MAX_HZ;
     let sel: Vec<usize> = (0..freqs.len()).filter(|&i| freqs[i] <= fmax).collect();
     if sel.len() < 3 {
         return Err(invalid("--hammer: needs frequencies below 700 Hz"));

@@ -89,8 +89,9 @@ pub fn compare(c: &RecordsOptions, progress: OnProgress<'_>) -> Result<CompareRe
     text.push_str(&bad_rows_text(&r));
     let _ = writeln!(text, "  {} with a measured flat inside KAM's domain, {outside} outside it (not in the statistics), {without} without a measured flat, {unseen} labelled not seen by a zone (left out)", meas.len());
     let Some(a) = stats::agreement(&pred, &meas) else {
+        let why = stats::why_no_agreement(&pred, &meas).unwrap_or_default();
         return Err(Error::invalid(format!(
-            "{}: fewer than 3 records with a measured flat inside the calibrated domain ({})",
+            "{}: no comparison with the records that have a measured flat inside the calibrated domain ({}): {why}",
             c.records.display(),
             o.cal.domain.describe()
         )));

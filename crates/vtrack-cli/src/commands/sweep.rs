@@ -15,6 +15,9 @@ pub enum SweepAction {
         /// Folder of the joined sweep.
         #[arg(long, default_value = "vtrack-sweep")]
         out: PathBuf,
+        /// Merge an incomplete set (shards or cases missing), saying what is missing.
+        #[arg(long = "allow-missing")]
+        allow_missing: bool,
     },
 }
 
@@ -62,8 +65,13 @@ pub fn run(a: &Sweep) -> Result<bool> {
         ..defaults
     };
     options.check()?;
-    if let Some(SweepAction::Merge { dirs, out }) = &a.action {
-        out!("{}", sweep::merge(dirs, out)?);
+    if let Some(SweepAction::Merge {
+        dirs,
+        out,
+        allow_missing,
+    }) = &a.action
+    {
+        out!("{}", sweep::merge(dirs, out, *allow_missing)?);
         return Ok(true);
     }
     let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;

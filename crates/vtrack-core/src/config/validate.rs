@@ -263,8 +263,9 @@ impl Config {
                     );
                 }
                 c.points(&format!("{p}.points"), points, 0.05);
+                // The deviation's ±0.05 m is `points`' check: each point is named once.
                 for (k, q) in points.iter().enumerate() {
-                    if !(0.0..period).contains(&q[0]) || q[1].abs() > 0.05 {
+                    if q[1].abs() <= 0.05 && !(0.0..period).contains(&q[0]) {
                         c.push(
                             &format!("{p}.points[{k}]"),
                             format!("{q:?}"),
