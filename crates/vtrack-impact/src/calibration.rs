@@ -341,6 +341,9 @@ impl Calibration {
             for (i, v) in r.coefficients.iter().enumerate() {
                 finite(&format!("{key}.coefficients[{i}]"), *v)?;
             }
+            for (i, v) in r.std_errors.iter().enumerate() {
+                finite(&format!("{key}.std_errors[{i}]"), *v)?;
+            }
             Ok(())
         };
         if let Some(r3) = &self.r3 {
@@ -377,6 +380,9 @@ impl Calibration {
                 finite("r1.patch.exponent", p.exponent)?;
                 finite("r1.patch.contact_modulus", p.contact_modulus)?;
             }
+        }
+        for (k, v) in &self.r1_std_errors {
+            finite(&format!("r1_std_errors.{k}"), *v)?;
         }
         if let Some(g) = &self.depth {
             regression("depth", g, DEPTH_FEATURES.len())?;

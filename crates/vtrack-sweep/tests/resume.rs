@@ -115,7 +115,7 @@ fn a_resumed_sweep_equals_an_uninterrupted_sweep_of_its_final_definition() {
             .map(|e| e.path())
             .collect();
         for f in files {
-            if rng.next_u64() % 2 == 0 {
+            if rng.next_u64().is_multiple_of(2) {
                 std::fs::remove_file(f).unwrap();
             }
         }

@@ -334,7 +334,7 @@ pub fn fit(o: &FitOptions) -> Result<Report> {
     // Never a calibration with a number a prediction cannot use.
     cal.check().map_err(|e| {
         invalid(format!(
-            "the fit is not usable, no calibration written: {e} (a --worn sweep of new flats only has no depth to fit)"
+            "the fit is not usable, no calibration written: {e} (the table does not determine every coefficient: at least three values of each input, e.g. a Latin hypercube; a --worn sweep of new flats only has no depth to fit)"
         ))
     })?;
     // The calibration, then its plots.
