@@ -496,3 +496,165 @@ fn e13_side_file_values_are_named_by_file_and_line() {
         err(&o)
     );
 }
+
+/// Every CSV file below `dir`.
+fn csv_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            csv_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "csv") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn e06b_every_csv_the_project_writes_reads_back_strictly() {
+    let d = scratch("e06b");
+    let short = [
+        "--set",
+        "simulation.duration=0.06",
+        "--set",
+        "simulation.time_step=2e-5",
+        "--set",
+        "contact.points=201",
+    ];
+    let with = |head: &[&str], tail: &[&str]| -> Vec<String> {
+        head.iter().chain(tail).map(|s| s.to_string()).collect()
+    };
+    let zones = [
+        "--set", "wayside.zones=[{type = \"shear\", start = 9.5, length = 0.3}, {type = \"seat\", sleeper = 18}]",
+        "--set", "rail_geometry.dips=[{start = 9.0, length = 0.5, depth = 0.0005}]",
+    ];
+    let mut run1 = with(&["run", "-q", "--out", "run1", "--format", "both"], &short);
+    run1.extend(zones.iter().map(|s| s.to_string()));
+    write(&d, "records.csv", "station,train,speed_kmh,peak_kn,static_kn,flat_length_mm\n\"A, 1\",T1,60,300,100,60\nB,\"T \"\"2\"\"\",70,350,100,70\nC,T3,80,380,100,80\nD,T4,x,1,1,1\n");
+    write(
+        &d,
+        "cases.csv",
+        "speed_kmh,flat_length_mm,radius_m,load_kn\n50,60,0.46,100\n",
+    );
+    write(
+        &d,
+        "s.toml",
+        &TEN.replace("[40, 60, 80, 100, 120]", "[60, 80]"),
+    );
+    let commands: Vec<Vec<String>> = vec![
+        run1,
+        with(
+            &[
+                "run",
+                "-q",
+                "--out",
+                "run2",
+                "--set",
+                "vehicle.speed_kmh=60",
+            ],
+            &short,
+        ),
+        with(
+            &["spectrum", "run1", "--from-s", "0.04", "--to-s", "0.06"],
+            &[],
+        ),
+        with(
+            &[
+                "spectrum",
+                "run1",
+                "--channel",
+                "sleeper_20_n",
+                "--welch-segment-s",
+                "0.01",
+            ],
+            &[],
+        ),
+        with(
+            &[
+                "compare",
+                "run1",
+                "run2",
+                "--labels",
+                "a \"1\",b; 2",
+                "--out",
+                "cmp",
+            ],
+            &[],
+        ),
+        with(&["sweep", "s.toml", "--out", "sw"], &[]),
+        with(
+            &[
+                "kam",
+                "predict",
+                "--speed-kmh",
+                "80",
+                "--flat-length-mm",
+                "60",
+                "--method",
+                "all",
+                "--out",
+                "kp",
+            ],
+            &[],
+        ),
+        with(
+            &[
+                "kam",
+                "predict",
+                "--input",
+                "cases.csv",
+                "--method",
+                "all",
+                "--out",
+                "kb",
+            ],
+            &[],
+        ),
+        with(&["kam", "compare", "run1"], &[]),
+        with(&["wayside", "size", "records.csv", "--out", "ws"], &[]),
+        with(&["wayside", "compare", "records.csv", "--out", "wc"], &[]),
+        with(
+            &["wayside", "synth", "--passages", "3", "--out", "syn"],
+            &[],
+        ),
+        with(
+            &[
+                "receptance",
+                "--points",
+                "60",
+                "--decay",
+                "--hammer",
+                "--out",
+                "rc",
+            ],
+            &[],
+        ),
+        with(
+            &[
+                "receptance",
+                "--at",
+                "10",
+                "--response",
+                "10.5",
+                "--points",
+                "20",
+                "--out",
+                "rc2",
+            ],
+            &[],
+        ),
+        with(&["modes", "--count", "4", "--out", "md"], &[]),
+    ];
+    for c in &commands {
+        let a: Vec<&str> = c.iter().map(String::as_str).collect();
+        ok(&vtrack(&a, &d));
+    }
+    let mut files = Vec::new();
+    csv_files(&d, &mut files);
+    // Every table but the two inputs written above.
+    let inputs = [d.join("records.csv"), d.join("cases.csv")];
+    let written: Vec<_> = files.iter().filter(|p| !inputs.contains(p)).collect();
+    assert!(written.len() >= 25, "{} tables: {written:?}", written.len());
+    for p in written {
+        csv_rows(p);
+    }
+}

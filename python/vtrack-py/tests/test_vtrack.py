@@ -312,3 +312,53 @@ def test_kam_checks_the_geometry_as_the_cli_does():
         vtrack.kam(60, 60, depth_mm=100)
     with pytest.raises(vtrack.ConfigError, match="shorter than the radius"):
         vtrack.kam(60, 600, radius_m=0.46)
+
+
+BAD_VALUES = [float("nan"), float("inf"), -float("inf"), -1, 0, 1e308, "x", None, [], {},
+              np.int64(3), np.float32(2.5), np.array([1.0, 2.0])]
+
+
+def _only_clean_errors(f):
+    """Runs f: a result, or one of the errors a bad input should give — never a panic."""
+    try:
+        f()
+    except (vtrack.VtrackError, ValueError, TypeError, OSError):
+        pass
+
+
+def test_generated_bad_inputs_through_the_api_never_panic():
+    # Every configuration field of the reference case, every bad value.
+    fields = []
+    def walk(d, prefix):
+        for k, v in d.items():
+            if isinstance(v, dict):
+                walk(v, f"{prefix}{k}.")
+            elif not isinstance(v, list):
+                fields.append(prefix + k)
+    walk(vtrack.config(), "")
+    assert len(fields) > 50
+    for field in fields:
+        for bad in BAD_VALUES[:8]:
+            _only_clean_errors(lambda: vtrack.validate("zygiene2015", set={field: bad}))
+    # The other entries with bad arguments.
+    for bad in BAD_VALUES:
+        _only_clean_errors(lambda: vtrack.kam(bad, 60))
+        _only_clean_errors(lambda: vtrack.kam(80, bad, radius_m=bad))
+        _only_clean_errors(lambda: vtrack.size_flats(pd.DataFrame({"speed_kmh": [bad], "peak_kn": [300.0]})))
+        _only_clean_errors(lambda: vtrack.size_flats(pd.DataFrame({"speed_kmh": [60.0], "peak_kn": [300.0]}), radius_m=bad))
+        _only_clean_errors(lambda: vtrack.run("zygiene2015", set={"simulation.duration": bad}, outputs="summary"))
+
+
+def test_a_huge_sweep_and_a_one_row_table_are_errors_not_an_abort(tmp_path):
+    # Hardening 2, P1: an axis of 10^12 values (the process aborted) is refused at once.
+    with pytest.raises(ValueError, match="at most 1000000 cases"):
+        vtrack.sweep({"preset": "zygiene2015", "axis": [{"key": "vehicle.speed_kmh", "from": 60,
+                                                          "to": 100, "count": 10**12}]},
+                     jobs=1, out=tmp_path / "p1")
+    # P2: a sizing table with one length at its speed (a panic) is a ConfigError.
+    (tmp_path / "t.csv").write_text(
+        "case_index,status,speed_kmh,wheel_radius_m,static_wheel_load_n,flat_length_m,flat_depth_m,"
+        "impact_force_above_static_n,impact_bay_fraction\n0,ok,60,0.46,100000,0.06,0.000978,150000,0.5\n")
+    with pytest.raises(vtrack.ConfigError, match="no speed with at least 3 flat lengths"):
+        vtrack.size_flats(pd.DataFrame({"speed_kmh": [60.0], "peak_kn": [300.0], "static_kn": [100.0],
+                                        "wheel_diameter_mm": [920.0]}), table=tmp_path / "t.csv")
