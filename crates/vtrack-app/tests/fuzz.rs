@@ -6,6 +6,9 @@
 //! `.ci/run` runs more).
 
 use proptest::prelude::*;
+#[path = "../../vtrack-io/tests/edits/mod.rs"]
+mod edits;
+use edits::{apply, edit};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 use vtrack_app::wayside::size::{size_rows, SizeOptions};
@@ -26,44 +29,6 @@ fn no_panic(f: impl FnOnce()) -> Result<(), String> {
             .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
             .unwrap_or_default()
     })
-}
-
-/// Characters that matter to TOML and CSV, plus digits and letters.
-const ALPHABET: &[char] = &[
-    '[', ']', '{', '}', '=', '"', '\'', ',', ';', '.', '-', '+', 'e', 'E', '#', '\n', '\t', ' ',
-    '0', '1', '5', '9', 'n', 'a', 'i', 'f', 't', 'r', 'u', '_', '\u{feff}', 'é', ':',
-];
-
-#[derive(Clone, Debug)]
-enum Edit {
-    Insert(usize, char),
-    Delete(usize),
-    Replace(usize, char),
-}
-
-fn edit() -> impl Strategy<Value = Edit> {
-    let ch = prop::sample::select(ALPHABET);
-    prop_oneof![
-        (any::<usize>(), ch.clone()).prop_map(|(i, c)| Edit::Insert(i, c)),
-        any::<usize>().prop_map(Edit::Delete),
-        (any::<usize>(), ch).prop_map(|(i, c)| Edit::Replace(i, c)),
-    ]
-}
-
-fn apply(text: &str, edits: &[Edit]) -> String {
-    let mut v: Vec<char> = text.chars().collect();
-    for e in edits {
-        let n = v.len().max(1);
-        match *e {
-            Edit::Insert(i, c) => v.insert(i % (v.len() + 1), c),
-            Edit::Delete(i) if !v.is_empty() => {
-                v.remove(i % n);
-            }
-            Edit::Replace(i, c) if !v.is_empty() => v[i % n] = c,
-            _ => {}
-        }
-    }
-    v.into_iter().collect()
 }
 
 /// A small sweep definition with every kind of field (the smoke preset's shape).

@@ -7,6 +7,8 @@
 //! `proptest-regressions/`.
 
 use proptest::prelude::*;
+mod edits;
+use edits::{apply, edit, ALPHABET};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use vtrack_core::config::fields::FIELDS;
@@ -54,12 +56,6 @@ fn points(text: &str) -> Result<(), String> {
     .map_err(|_| format!("panic on {text:?}"))
 }
 
-/// Characters that matter to TOML and CSV, plus digits and letters.
-const ALPHABET: &[char] = &[
-    '[', ']', '{', '}', '=', '"', '\'', ',', ';', '.', '-', '+', 'e', 'E', '#', '\n', '\t', ' ',
-    '0', '1', '5', '9', 'n', 'a', 'i', 'f', 't', 'r', 'u', '_', '\u{feff}', '\u{0}', 'é',
-];
-
 /// Values that probe the edges of the ranges and types.
 const VALUES: &[&str] = &[
     "nan",
@@ -82,38 +78,6 @@ const VALUES: &[&str] = &[
     "{ spectrum = \"fra-1\" }",
     "[{ type = \"chord-flat\", length = 0.1, centre_angle = 0.0 }]",
 ];
-
-#[derive(Clone, Debug)]
-enum Edit {
-    Insert(usize, char),
-    Delete(usize),
-    Replace(usize, char),
-}
-
-fn edit() -> impl Strategy<Value = Edit> {
-    let ch = prop::sample::select(ALPHABET);
-    prop_oneof![
-        (any::<usize>(), ch.clone()).prop_map(|(i, c)| Edit::Insert(i, c)),
-        any::<usize>().prop_map(Edit::Delete),
-        (any::<usize>(), ch).prop_map(|(i, c)| Edit::Replace(i, c)),
-    ]
-}
-
-fn apply(text: &str, edits: &[Edit]) -> String {
-    let mut v: Vec<char> = text.chars().collect();
-    for e in edits {
-        let n = v.len().max(1);
-        match *e {
-            Edit::Insert(i, c) => v.insert(i % (v.len() + 1), c),
-            Edit::Delete(i) if !v.is_empty() => {
-                v.remove(i % n);
-            }
-            Edit::Replace(i, c) if !v.is_empty() => v[i % n] = c,
-            _ => {}
-        }
-    }
-    v.into_iter().collect()
-}
 
 fn set_strategy() -> impl Strategy<Value = String> {
     (
