@@ -16,6 +16,7 @@
 
 pub mod error;
 pub mod flat;
+pub mod fleet;
 pub mod kam;
 pub mod post;
 pub mod profile;

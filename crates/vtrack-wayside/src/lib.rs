@@ -14,14 +14,18 @@
 //! - [`assessment`]: one record's sizing, alarms and workshop verdicts (every front end);
 //! - [`stats`]: relative deviations, variance-ratio F-test, paired t-test, Bland–Altman;
 //! - [`detector`]: measuring zones (shear-difference cribs, instrumented rail seats) as an
-//!   observer of a run; [`synth`]: a labelled synthetic record set from full-model runs.
+//!   observer of a run; [`synth`]: a labelled synthetic record set from full-model runs;
+//! - [`fleet`]: every wheel's flat from all its passages, the stations' factors and drift;
+//!   [`store`]: the fleet's passages and estimates in SQLite.
 
 pub mod assessment;
 pub mod detector;
+pub mod fleet;
 pub mod records;
 pub mod rules;
 pub mod sizing;
 pub mod stats;
+pub mod store;
 pub mod synth;
 pub mod table;
 pub mod units;

@@ -3,6 +3,7 @@
 //! | field | default column | unit (default) | required |
 //! |---|---|---|---|
 //! | `station`, `time`, `train`, `vehicle`, `axle`, `side` | same names | text | no |
+//! | `wheel_id`, `orientation` | same names | text | no: a wheel's own id; the vehicle's end leading (A or B) |
 //! | `speed` | `speed_kmh` | km/h (m/s, mph) | yes |
 //! | `peak` | `peak_kn` | kN (N, kips, tf) | yes: the peak vertical wheel force |
 //! | `static` | `static_kn` | kN | no: the static or mean wheel force, if the detector gives it |
@@ -33,6 +34,11 @@ pub struct Record {
     pub vehicle: String,
     pub axle: String,
     pub side: String,
+    /// A wheel's own identifier (when the detector or the fleet system gives one).
+    pub wheel_id: String,
+    /// Which end of the vehicle led (`A` or `B`): maps axle numbers and sides of a vehicle
+    /// that runs reversed.
+    pub orientation: String,
     /// m/s.
     pub speed: f64,
     /// Peak vertical force, N.
@@ -90,7 +96,16 @@ impl Record {
 }
 
 /// The fields of the schema: name, default column, unit list, default unit, required.
-const TEXT_FIELDS: [&str; 6] = ["station", "time", "train", "vehicle", "axle", "side"];
+const TEXT_FIELDS: [&str; 8] = [
+    "station",
+    "time",
+    "train",
+    "vehicle",
+    "axle",
+    "side",
+    "wheel_id",
+    "orientation",
+];
 type NumField = (
     &'static str,
     &'static str,
@@ -540,6 +555,8 @@ fn fill(
         &mut rec.vehicle,
         &mut rec.axle,
         &mut rec.side,
+        &mut rec.wheel_id,
+        &mut rec.orientation,
     ];
     for (f, idx) in fields.into_iter().zip(text) {
         f.clear();

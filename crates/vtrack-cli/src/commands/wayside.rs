@@ -14,12 +14,57 @@ pub enum WaysideAction {
     /// Records with workshop-measured flats: KAM's predicted peaks against the measured ones
     /// (relative deviations, F-test, paired t-test, Bland–Altman, plots).
     Compare(Common),
+    /// Records into a fleet's store (SQLite), idempotent, then every wheel's estimate.
+    Ingest(super::fleet::Ingest),
+    /// The fleet's wheels ranked by the probability that the flat exceeds the limit.
+    Wheels(super::fleet::Wheels),
+    /// One wheel: its passages, its estimate now and after each passage.
+    Wheel {
+        /// The wheel (its id, or VEHICLE:AXLE:SIDE).
+        id: String,
+        #[arg(long)]
+        db: PathBuf,
+        #[command(flatten)]
+        estimate: super::fleet::Estimate,
+    },
+    /// The stations: their factors and the drift watch.
+    Stations {
+        #[arg(long)]
+        db: PathBuf,
+    },
     /// A labelled synthetic record set from full-model runs (random flats, speeds, loads and
     /// impact positions; five crib zones; sensor noise): test data for `size`.
     Synth {
-        /// Passages to simulate.
-        #[arg(long, default_value_t = 500)]
-        passages: usize,
+        /// A synthetic fleet instead: W wheels over S stations, each with its own track and
+        /// its full-model table, passages over D days (records.csv, events.csv and the truth).
+        #[arg(long)]
+        fleet: bool,
+        /// Fleet: wheels.
+        #[arg(long, default_value_t = 2400)]
+        wheels: usize,
+        /// Fleet: stations.
+        #[arg(long, default_value_t = 5)]
+        stations: usize,
+        /// Fleet: days.
+        #[arg(long, default_value_t = 90.0)]
+        days: f64,
+        /// Passages to simulate (a fleet: wheel passages in all; default 10 a wheel).
+        #[arg(long)]
+        passages: Option<usize>,
+        /// Fleet: one detector drifting, `STATION:DAY:PER_DAY` (station 1 = S1, its gain
+        /// changing by PER_DAY a day from DAY on), or `none`.
+        #[arg(long, default_value = "3:45:0.003")]
+        drift: String,
+        /// Fleet: the seed of the stations' tracks (their tables), apart from --seed's draw.
+        #[arg(long = "track-seed", default_value_t = 1)]
+        track_seed: u64,
+        /// Fleet: estimate with KAM alone (no full-model table of the estimate's own).
+        #[arg(long = "no-method-table")]
+        no_method_table: bool,
+        /// Fleet: take the full-model tables from this folder (S1.csv … and method.csv: the
+        /// cases.csv of earlier runs) instead of running them.
+        #[arg(long)]
+        tables: Option<PathBuf>,
         /// Ranges drawn uniformly, `LO:HI` or one value: speed, km/h.
         #[arg(long = "speed-kmh", default_value = "20:120")]
         speed_kmh: String,
@@ -116,6 +161,10 @@ pub fn run(a: WaysideAction) -> Result<()> {
     let bar = Bar::new(false);
     let show = |p: &vtrack_app::Progress<'_>| bar.show(p);
     match a {
+        WaysideAction::Ingest(i) => super::fleet::ingest(i)?,
+        WaysideAction::Wheels(w) => super::fleet::wheels(w)?,
+        WaysideAction::Wheel { id, db, estimate } => super::fleet::wheel(db, id, estimate)?,
+        WaysideAction::Stations { db } => super::fleet::stations(db)?,
         WaysideAction::Size(s) => {
             let o = SizeOptions {
                 records: s.common.into(),
@@ -129,6 +178,45 @@ pub fn run(a: WaysideAction) -> Result<()> {
         }
         WaysideAction::Compare(c) => out!("{}", compare::compare(&c.into(), &show)?),
         WaysideAction::Synth {
+            fleet: true,
+            wheels,
+            stations,
+            days,
+            passages,
+            drift,
+            track_seed,
+            no_method_table,
+            tables,
+            seed,
+            noise,
+            jobs,
+            out,
+            ..
+        } => {
+            let defaults = vtrack_app::fleet::synth::SynthFleetOptions::default();
+            let drift = vtrack_app::fleet::synth::parse_drift(&drift, stations)?;
+            let o = vtrack_app::fleet::synth::SynthFleetOptions {
+                spec: vtrack_wayside::fleet::synth::FleetSpec {
+                    wheels,
+                    days,
+                    passages: passages.unwrap_or(10 * wheels),
+                    noise,
+                    seed,
+                    drift,
+                    ..Default::default()
+                },
+                stations,
+                track_seed,
+                method_table: !no_method_table,
+                tables,
+                jobs: jobs.unwrap_or(defaults.jobs),
+                out,
+                stop: crate::stop_flag(),
+                ..defaults
+            };
+            out!("{}", vtrack_app::fleet::synth::synth_fleet(&o, &show)?);
+        }
+        WaysideAction::Synth {
             passages,
             speed_kmh,
             flat_mm,
@@ -138,10 +226,11 @@ pub fn run(a: WaysideAction) -> Result<()> {
             noise,
             jobs,
             out,
+            ..
         } => {
             let o = SynthOptions {
                 spec: vtrack_wayside::synth::SynthSpec {
-                    passages,
+                    passages: passages.unwrap_or(500),
                     seed,
                     noise,
                     speed_kmh: parse_range("speed_kmh", &speed_kmh)?,
