@@ -315,8 +315,28 @@ impl Store {
                     "INSERT OR IGNORE INTO events (wheel, time, kind) VALUES (?1, ?2, ?3)",
                 )
                 .map_err(|e| err(&path, e))?;
+            let mut stored_last = tx
+                .prepare_cached("SELECT max(time) FROM events WHERE wheel = ?1")
+                .map_err(|e| err(&path, e))?;
             let mut last: std::collections::HashMap<&str, f64> = Default::default();
             for (e, line) in events {
+                // The store's last event of the wheel (before this ingest's first of it).
+                let before: Option<f64> = if last.contains_key(e.wheel.as_str()) {
+                    None
+                } else {
+                    stored_last
+                        .query_row(params![e.wheel], |r| r.get(0))
+                        .map_err(|x| err(&path, x))?
+                };
+                if before.is_some_and(|t| e.time < t) {
+                    return Err(err(
+                        &path,
+                        format!(
+                            "events line {line}: wheel '{}' has an event before the last one the store holds for it (events in time order); nothing was ingested",
+                            e.wheel
+                        ),
+                    ));
+                }
                 if !known.exists(params![e.wheel]).map_err(|x| err(&path, x))? {
                     return Err(err(
                         &path,
@@ -517,6 +537,13 @@ impl Store {
             .map_err(|e| err(&path, e))?;
         }
         tx.commit().map_err(|e| err(&path, e))
+    }
+
+    /// SQLite's own check of the file ("ok" when sound).
+    pub fn integrity(&self) -> Result<String, StoreError> {
+        self.conn
+            .query_row("PRAGMA integrity_check", [], |r| r.get(0))
+            .map_err(|e| err(&self.path, e))
     }
 
     /// Counts: passages, wheels, events, the last ingest (file, UTC seconds).
@@ -728,9 +755,10 @@ impl RankOrder {
 
     fn sql(self) -> &'static str {
         match self {
-            RankOrder::PCfr => "p_cfr DESC",
-            RankOrder::PLimit => "p_limit DESC",
-            RankOrder::PFlat => "p_flat DESC",
+            // Ties (many wheels are surely beyond the limit) go longest flat first.
+            RankOrder::PCfr => "p_cfr DESC, median_m DESC",
+            RankOrder::PLimit => "p_limit DESC, median_m DESC",
+            RankOrder::PFlat => "p_flat DESC, median_m DESC",
             RankOrder::Median => "median_m DESC",
             RankOrder::LastSeen => "last_seen DESC",
         }

@@ -1,12 +1,13 @@
 //! `vtrack._vtrack`: the Python extension. It only converts: every call goes to the one
 //! workflow of `vtrack-app` that the CLI also calls (configurations by dotted path, runs and
 //! their folders, sweeps, KAM, wayside sizing). Bindings are split by domain — [`config`],
-//! [`run`], [`sweep`], [`impact`], [`wayside`], [`errors`] — with the conversions in [`conv`].
+//! [`run`], [`sweep`], [`impact`], [`wayside`], [`fleet`], [`errors`] — with the conversions in [`conv`].
 //! Runs release the GIL and look for Ctrl-C every few thousand steps.
 
 mod config;
 mod conv;
 mod errors;
+mod fleet;
 mod impact;
 mod run;
 mod sweep;
@@ -31,5 +32,9 @@ fn _vtrack(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep_presets, m)?)?;
     m.add_function(wrap_pyfunction!(impact::kam, m)?)?;
     m.add_function(wrap_pyfunction!(wayside::size_flats, m)?)?;
+    m.add_function(wrap_pyfunction!(fleet::fleet_ingest, m)?)?;
+    m.add_function(wrap_pyfunction!(fleet::fleet_wheels, m)?)?;
+    m.add_function(wrap_pyfunction!(fleet::fleet_wheel, m)?)?;
+    m.add_function(wrap_pyfunction!(fleet::fleet_stations, m)?)?;
     Ok(())
 }

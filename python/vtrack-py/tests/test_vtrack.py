@@ -285,7 +285,8 @@ def test_run_save_writes_the_same_folder_as_vtrack_run(tmp_path, vtrack_bin):
 
 def test_the_package_exports_what_it_documents_and_errors_print_their_names():
     public = {n for n in dir(vtrack) if not n.startswith("_")}
-    assert public - {"dask"} == set(vtrack.__all__), public ^ set(vtrack.__all__)
+    # Submodules (imported by other tests) are not names of the package itself.
+    assert public - {"dask", "fleet"} == set(vtrack.__all__), public ^ set(vtrack.__all__)
     assert vtrack.ConfigError.__name__ == "ConfigError"
     assert repr(vtrack.ConfigError("x")) == "ConfigError('x')"
     assert issubclass(vtrack.ConfigError, ValueError) and issubclass(vtrack.ConfigError, vtrack.VtrackError)

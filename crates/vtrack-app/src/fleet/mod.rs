@@ -614,7 +614,7 @@ pub fn wheels(store: &Store, q: &WheelsQuery) -> Result<(Vec<WheelRow>, usize)> 
 /// The ranked wheels written as `wheels.csv` (and `wheels.parquet`) into `out`.
 pub fn write_wheels(rows: &[WheelRow], out: &Path, parquet: bool) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(out).map_err(|e| Error::create(out, e))?;
-    let text = vtrack_io::csv_out::to_csv(&WHEEL_COLUMNS, rows.iter().map(|r| r.cells()));
+    let text = wheels_csv(rows);
     vtrack_io::run_dir::write_atomic(out, "wheels.csv", text.as_bytes())?;
     let mut files = vec![out.join("wheels.csv")];
     if parquet {
@@ -625,6 +625,124 @@ pub fn write_wheels(rows: &[WheelRow], out: &Path, parquet: bool) -> Result<Vec<
         files.push(out.join("wheels.parquet"));
     }
     Ok(files)
+}
+
+/// The columns of a wheel's `estimate.csv`: its estimate after each passage.
+pub const ESTIMATE_COLUMNS: [&str; 10] = [
+    "time",
+    "passages",
+    "p_flat",
+    "flat_length_mm",
+    "flat_length_lo_mm",
+    "flat_length_hi_mm",
+    "p_cfr_215_103f",
+    "p_limit",
+    "p_growing",
+    "flat_depth_mm",
+];
+
+/// A wheel's files: `passages.csv` (its passages), `estimate.csv` (its estimate after each
+/// passage, [`ESTIMATE_COLUMNS`]) and `estimate.svg`/`.png` (the length and its 90 % interval
+/// over time, with the 63.5 mm limit).
+pub fn write_wheel(d: &WheelDetail, out: &Path) -> Result<Vec<PathBuf>> {
+    use vtrack_io::run_dir::write_atomic;
+    std::fs::create_dir_all(out).map_err(|e| Error::create(out, e))?;
+    let (passages, estimate) = wheel_csvs(d);
+    write_atomic(out, "passages.csv", passages.as_bytes())?;
+    write_atomic(out, "estimate.csv", estimate.as_bytes())?;
+    let t0 = d.over_time.first().map_or(0.0, |w| w.last_seen);
+    let days: Vec<f64> = d
+        .over_time
+        .iter()
+        .map(|w| (w.last_seen - t0) / time::DAY)
+        .collect();
+    let pick = |f: &dyn Fn(&WheelEstimate) -> f64| {
+        d.over_time.iter().map(|w| f(w) * 1e3).collect::<Vec<_>>()
+    };
+    let mut fig = crate::report::plot::Figure::new(
+        &format!("wheel {}: flat length after each passage", d.wheel),
+        "days since its first passage used",
+        "flat length given a flat, mm",
+    )
+    .line("median", days.clone(), pick(&|w| w.median))
+    .line("90 % interval, low", days.clone(), pick(&|w| w.lo))
+    .line("90 % interval, high", days.clone(), pick(&|w| w.hi));
+    if let (Some(a), Some(b)) = (days.first(), days.last()) {
+        fig = fig.line(
+            "49 CFR 215.103(f): 63.5 mm",
+            vec![*a, b.max(a + 1.0)],
+            vec![63.5, 63.5],
+        );
+    }
+    crate::report::write_figure(out, "estimate", &fig)?;
+    Ok([
+        "passages.csv",
+        "estimate.csv",
+        "estimate.svg",
+        "estimate.png",
+    ]
+    .iter()
+    .map(|f| out.join(f))
+    .collect())
+}
+
+/// The ranked wheels as `wheels.csv` text ([`WHEEL_COLUMNS`]).
+pub fn wheels_csv(rows: &[WheelRow]) -> String {
+    vtrack_io::csv_out::to_csv(&WHEEL_COLUMNS, rows.iter().map(|r| r.cells()))
+}
+
+/// A wheel's `passages.csv` and `estimate.csv` text.
+pub fn wheel_csvs(d: &WheelDetail) -> (String, String) {
+    use vtrack_io::csv_out::to_csv;
+    let passages = to_csv(
+        &[
+            "time",
+            "station",
+            "speed_kmh",
+            "peak_kn",
+            "static_kn",
+            "wheel_radius_m",
+        ],
+        d.passages.iter().map(|p| {
+            [
+                time::format(p.time),
+                p.station.clone(),
+                format!("{:.2}", p.speed * 3.6),
+                format!("{:.3}", p.peak * 1e-3),
+                format!("{:.3}", p.static_force * 1e-3),
+                format!("{:.4}", p.radius),
+            ]
+        }),
+    );
+    let mm = |v: f64| {
+        if v.is_finite() {
+            format!("{:.2}", v * 1e3)
+        } else {
+            String::new()
+        }
+    };
+    let estimate = to_csv(
+        &ESTIMATE_COLUMNS,
+        d.over_time.iter().map(|w| {
+            [
+                time::format(w.last_seen),
+                w.passages.to_string(),
+                format!("{:.4}", w.p_flat),
+                mm(w.median),
+                mm(w.lo),
+                mm(w.hi),
+                format!("{:.4}", w.p_cfr),
+                format!("{:.4}", w.p_limit),
+                format!("{:.4}", w.p_growing),
+                if w.depth.is_finite() {
+                    format!("{:.4}", w.depth * 1e3)
+                } else {
+                    String::new()
+                },
+            ]
+        }),
+    );
+    (passages, estimate)
 }
 
 /// One wheel: its passages, events, estimate now and after each passage.
@@ -789,6 +907,98 @@ impl fmt::Display for Stations {
         }
         Ok(())
     }
+}
+
+/// The stations' `stations.csv` and `station_days.csv` text.
+pub fn stations_csvs(st: &Stations) -> (String, String) {
+    use vtrack_io::csv_out::to_csv;
+    let rows = to_csv(
+        &[
+            "station",
+            "factor",
+            "factor_lo",
+            "factor_hi",
+            "tying_passages",
+            "round_offset",
+            "drift",
+            "drift_start",
+            "drift_flagged",
+        ],
+        st.factors.iter().map(|s| {
+            let a = st.alarms.iter().find(|a| a.station == s.station);
+            [
+                s.station.clone(),
+                format!("{:.5}", s.factor),
+                format!("{:.5}", s.lo),
+                format!("{:.5}", s.hi),
+                s.tied_passages.to_string(),
+                format!("{:.5}", s.round_offset),
+                a.map_or(String::new(), |a| a.direction.to_string()),
+                a.map_or(String::new(), |a| time::date(a.start)),
+                a.map_or(String::new(), |a| time::date(a.flagged)),
+            ]
+        }),
+    );
+    let days = to_csv(
+        &[
+            "station",
+            "day",
+            "shift",
+            "se",
+            "train_passages",
+            "cusum_up",
+            "cusum_down",
+        ],
+        st.days.iter().map(|d| {
+            [
+                d.station.clone(),
+                time::date(d.day),
+                format!("{:.5}", d.shift),
+                format!("{:.5}", d.se),
+                d.passages.to_string(),
+                format!("{:.3}", d.up),
+                format!("{:.3}", d.down),
+            ]
+        }),
+    );
+    (rows, days)
+}
+
+/// The stations' files: `stations.csv` (factors, intervals, drift), `station_days.csv` (the
+/// daily watch) and `station_days.svg`/`.png` (each station's daily shift against the others).
+pub fn write_stations(st: &Stations, out: &Path) -> Result<Vec<PathBuf>> {
+    use vtrack_io::run_dir::write_atomic;
+    std::fs::create_dir_all(out).map_err(|e| Error::create(out, e))?;
+    let (rows, days) = stations_csvs(st);
+    write_atomic(out, "stations.csv", rows.as_bytes())?;
+    write_atomic(out, "station_days.csv", days.as_bytes())?;
+    let t0 = st.days.iter().map(|d| d.day).fold(f64::INFINITY, f64::min);
+    let mut fig = crate::report::plot::Figure::new(
+        "detector drift watch: each station's CUSUM (alarm at 8, confirmed over wheels)",
+        "days since the first day watched",
+        "CUSUM up − down, standard errors",
+    );
+    for s in &st.factors {
+        let (x, y): (Vec<f64>, Vec<f64>) = st
+            .days
+            .iter()
+            .filter(|d| d.station == s.station)
+            .map(|d| ((d.day - t0) / time::DAY, d.up - d.down))
+            .unzip();
+        if !x.is_empty() {
+            fig = fig.line(&s.station, x, y);
+        }
+    }
+    crate::report::write_figure(out, "station_days", &fig)?;
+    Ok([
+        "stations.csv",
+        "station_days.csv",
+        "station_days.svg",
+        "station_days.png",
+    ]
+    .iter()
+    .map(|f| out.join(f))
+    .collect())
 }
 
 /// The stations of a store.

@@ -195,14 +195,26 @@ pub fn wheels(a: Wheels) -> Result<()> {
     Ok(())
 }
 
-pub fn wheel(db: PathBuf, id: String, e: Estimate) -> Result<()> {
+pub fn wheel(db: PathBuf, id: String, out: Option<PathBuf>, e: Estimate) -> Result<()> {
     let store = open(&db)?;
-    out!("{}", fleet::wheel(&store, &id, &e.options(), &e.method())?);
+    let detail = fleet::wheel(&store, &id, &e.options(), &e.method())?;
+    out!("{detail}");
+    if let Some(out) = out {
+        for f in fleet::write_wheel(&detail, &out)? {
+            outln!("wrote {}", f.display());
+        }
+    }
     Ok(())
 }
 
-pub fn stations(db: PathBuf) -> Result<()> {
+pub fn stations(db: PathBuf, out: Option<PathBuf>) -> Result<()> {
     let store = open(&db)?;
-    out!("{}", fleet::stations(&store)?);
+    let st = fleet::stations(&store)?;
+    out!("{st}");
+    if let Some(out) = out {
+        for f in fleet::write_stations(&st, &out)? {
+            outln!("wrote {}", f.display());
+        }
+    }
     Ok(())
 }

@@ -24,6 +24,9 @@ pub enum WaysideAction {
         id: String,
         #[arg(long)]
         db: PathBuf,
+        /// Folder for passages.csv, estimate.csv and the plot estimate.png.
+        #[arg(long)]
+        out: Option<PathBuf>,
         #[command(flatten)]
         estimate: super::fleet::Estimate,
     },
@@ -31,6 +34,9 @@ pub enum WaysideAction {
     Stations {
         #[arg(long)]
         db: PathBuf,
+        /// Folder for stations.csv, station_days.csv and the plot station_days.png.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// A labelled synthetic record set from full-model runs (random flats, speeds, loads and
     /// impact positions; five crib zones; sensor noise): test data for `size`.
@@ -163,8 +169,13 @@ pub fn run(a: WaysideAction) -> Result<()> {
     match a {
         WaysideAction::Ingest(i) => super::fleet::ingest(i)?,
         WaysideAction::Wheels(w) => super::fleet::wheels(w)?,
-        WaysideAction::Wheel { id, db, estimate } => super::fleet::wheel(db, id, estimate)?,
-        WaysideAction::Stations { db } => super::fleet::stations(db)?,
+        WaysideAction::Wheel {
+            id,
+            db,
+            out,
+            estimate,
+        } => super::fleet::wheel(db, id, out, estimate)?,
+        WaysideAction::Stations { db, out } => super::fleet::stations(db, out)?,
         WaysideAction::Size(s) => {
             let o = SizeOptions {
                 records: s.common.into(),

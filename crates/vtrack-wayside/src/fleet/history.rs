@@ -116,6 +116,9 @@ pub fn passage(
     default_static: f64,
     default_radius: f64,
 ) -> Result<Passage, String> {
+    if rec.station.trim().is_empty() {
+        return Err("station is empty: a passage needs the detector that read it".into());
+    }
     Ok(Passage {
         wheel: wheel_key(rec, id)?,
         station: rec.station.trim().to_string(),

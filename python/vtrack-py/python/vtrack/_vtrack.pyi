@@ -37,3 +37,22 @@ def size_flats(records_csv: bytes, columns: str = "", relation: str = "chord",
                calibration: Optional[Path] = None
                ) -> Tuple[List[str], List[Tuple[str, List[float]]], List[Tuple[str, List[str]]],
                           List[str], str]: ...
+
+def fleet_ingest(files: List[Path], db: Path, events: Optional[Path] = None, columns: str = "",
+                 strict: bool = False, radius_m: float = 0.46, load_kn: float = 100.0,
+                 axles: int = 4, estimate: bool = True, table: Optional[Path] = None,
+                 calibration: Optional[Path] = None, window_days: float = 90.0,
+                 coverage: float = 0.75, noise: float = 0.02,
+                 method_error: Optional[float] = None, limit_mm: float = 63.5,
+                 reference_station: Optional[str] = None
+                 ) -> Tuple[str, List[Tuple[str, int, int, int, int]]]: ...
+def fleet_wheels(db: Path, order: str = "p_cfr", station: Optional[str] = None,
+                 vehicle: Optional[str] = None, rule: Optional[str] = None,
+                 min_p_flat: float = 0.0, limit: int = 100000, offset: int = 0
+                 ) -> Tuple[str, int]: ...
+def fleet_wheel(db: Path, wheel: str, table: Optional[Path] = None,
+                calibration: Optional[Path] = None, window_days: float = 90.0,
+                coverage: float = 0.75, noise: float = 0.02,
+                method_error: Optional[float] = None, limit_mm: float = 63.5
+                ) -> Tuple[str, str, str]: ...
+def fleet_stations(db: Path) -> Tuple[str, str]: ...
