@@ -101,7 +101,7 @@ pub fn parse_drift(text: &str, stations: usize) -> Result<Option<(usize, f64, f6
 
 /// A station's track: (name, pad stiffness factor, ballast stiffness factor).
 pub fn station_tracks(n: usize, spread: f64, seed: u64) -> Vec<(String, f64, f64)> {
-    let mut rng = SplitMix(seed ^ 0x5741_5953_4944_45);
+    let mut rng = SplitMix(seed ^ 0x0057_4159_5349_4445);
     (0..n)
         .map(|k| {
             let mut f = || 1.0 + spread * (2.0 * rng.unit() - 1.0);

@@ -181,6 +181,10 @@ pub fn watch(fleet: &Fleet, o: &DriftOptions) -> (Vec<StationDay>, Vec<DriftAlar
     }
 }
 
+/// One station day in the watch: (day, shift against the other stations, its standard error,
+/// train passages).
+type DayShift = (i64, f64, f64, usize);
+
 /// One pass of the watch without the residuals of the stations already flagged (from their
 /// drift's start on).
 fn pass(
@@ -255,14 +259,14 @@ fn pass(
         }
     }
     // Each station's days: (day, shift against the others, standard error, train passages).
-    let mut series: Vec<(usize, Vec<(i64, f64, f64, usize)>)> = Vec::new();
+    let mut series: Vec<(usize, Vec<DayShift>)> = Vec::new();
     for (s, per_day) in by {
         if per_day.len() < o.min_days {
             continue;
         }
         // The day's mean against the other stations' over the days around it (a change
         // all stations see — flats that grow, a fleet's season — is no detector's).
-        let mut rel: Vec<(i64, f64, f64, usize)> = Vec::new();
+        let mut rel: Vec<DayShift> = Vec::new();
         for (&day, &(sum, n)) in &per_day {
             let (mut os, mut on) = (0.0, 0.0);
             for d in day - OTHERS_DAYS..=day + OTHERS_DAYS {

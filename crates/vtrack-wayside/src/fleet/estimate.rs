@@ -423,6 +423,8 @@ pub struct Scratch {
     ext: Vec<f64>,
     /// Per passage: days before the wheel's last passage.
     age: Vec<f64>,
+    /// Per (passage, length): d ln D̂ / d ln L.
+    slope_rows: Vec<f64>,
     /// The joint posterior given a flat: [growth rate][length now].
     joint: Vec<f64>,
 }
@@ -600,6 +602,16 @@ impl Fitted {
         }
     }
 
+    /// Whether the steady-flat log-likelihoods leave P(flat) below 1e-4 (a screen: such a
+    /// wheel's growth is not evaluated).
+    fn no_flat_evidence(&self, round: f64, steady: &[f64]) -> bool {
+        let top = steady.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let flat = top
+            + steady.iter().map(|x| (x - top).exp()).sum::<f64>().ln()
+            + (self.prior_flat / steady.len() as f64).ln();
+        flat - ((1.0 - self.prior_flat).ln() + round) < (1e-4f64).ln()
+    }
+
     /// Log-likelihood of each grid node (no flat first) of one wheel's passages into
     /// `s.loglik`; ln D̂ of each (passage, length) into `s.ln_d`, the hit's share of each
     /// passage's density into `s.hit_share`.
@@ -635,7 +647,7 @@ impl Fitted {
         self.cal.f_max_batch(&s.inputs, &mut s.f);
         let mut k = 0;
         for i in 0..n {
-            if s.pre[i].error_band % 2 == 0 {
+            if s.pre[i].error_band.is_multiple_of(2) {
                 for j in 0..nl {
                     s.ln_d[i * nl + j] = s.f[k].max(1e-9).ln();
                     k += 1;
@@ -683,7 +695,25 @@ impl Fitted {
         s.age.clear();
         s.age.extend(ps.iter().map(|p| (last - p.time) / DAY));
         s.loglik.resize(1 + GROWTH.len() * nl, 0.0);
+        // Each passage's slope d ln D̂ / d ln L at every node, once.
+        s.slope_rows.clear();
+        for i in 0..n {
+            let ld = &s.ln_d[i * nl..][..nl];
+            for j in 0..nl {
+                let (lo, hi) = (j.saturating_sub(1), (j + 1).min(nl - 1));
+                s.slope_rows
+                    .push((ld[hi] - ld[lo]) / ((hi - lo).max(1) as f64 * h));
+            }
+        }
         for (k, g) in GROWTH.iter().enumerate() {
+            if k > 0 && self.no_flat_evidence(s.loglik[0], &s.loglik[1..1 + nl]) {
+                // A wheel whose passages hold no evidence of a flat at all (P(flat) below
+                // 1e-4 without growth): its flat's growth is not evaluated, each rate's
+                // likelihood taken as the steady one's (its growth posterior is the prior).
+                let (head, tail) = s.loglik.split_at_mut(1 + nl);
+                tail[(k - 1) * nl..][..nl].copy_from_slice(&head[1..]);
+                continue;
+            }
             let mut a = 0;
             while a < n {
                 let eb = s.pre[s.order[a]].error_band;
@@ -696,15 +726,20 @@ impl Fitted {
                 s.slope.clear();
                 s.slope.resize(nl, 0.0);
                 for &i in &s.order[a..b] {
-                    let ld = &s.ln_d[i * nl..][..nl];
                     let lm = &s.lm[i * nl..][..nl];
+                    let sl = &s.slope_rows[i * nl..][..nl];
                     let shift = g * s.age[i] / h;
-                    for j in 0..nl {
-                        let x = j as f64 - shift;
-                        s.acc[j] += lerp(lm, x);
-                        let (lo, hi) = (x - 1.0, x + 1.0);
-                        s.slope[j] += (lerp(ld, hi) - lerp(ld, lo))
-                            / ((hi.min((nl - 1) as f64) - lo.max(0.0)).max(1.0) * h);
+                    if shift == 0.0 {
+                        for j in 0..nl {
+                            s.acc[j] += lm[j];
+                            s.slope[j] += sl[j];
+                        }
+                    } else {
+                        for j in 0..nl {
+                            let x = j as f64 - shift;
+                            s.acc[j] += lerp(lm, x);
+                            s.slope[j] += lerp(sl, x);
+                        }
                     }
                 }
                 let count = (b - a) as f64;
@@ -887,8 +922,13 @@ fn convolve(
     out: &mut [f64],
 ) {
     let nl = acc.len();
-    // The widest kernel: β floored at 0.2.
-    let reach = ((3.5 * sigma_cells / 0.2).ceil() as usize).clamp(1, 4 * nl);
+    // Each node's kernel (β floored at 0.2), and the reach of the widest: only that much of
+    // the continued log-likelihood is needed.
+    let width = |j: usize| sigma_cells / (slope_sum[j] / count).max(0.2);
+    let reach = (0..nl)
+        .map(|j| ((3.5 * width(j)).ceil() as usize).clamp(1, 4 * nl))
+        .max()
+        .unwrap_or(1);
     let down_lo = (acc[0] - acc[1.min(nl - 1)]).min(0.0);
     let down_hi = (acc[nl - 1] - acc[nl.saturating_sub(2)]).min(0.0);
     ext.clear();
@@ -898,8 +938,7 @@ fn convolve(
     let top = ext.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     ext.iter_mut().for_each(|x| *x = (*x - top).exp());
     for j in 0..nl {
-        let beta = (slope_sum[j] / count).max(0.2);
-        let sc = sigma_cells / beta;
+        let sc = width(j);
         let m = ((3.5 * sc).ceil() as usize).clamp(1, reach);
         // Gaussian weights by recurrence: w_k = q^(k²), q = exp(−1/(2 sc²)).
         let q = (-0.5 / (sc * sc)).exp();
@@ -1026,6 +1065,9 @@ fn normalise(ln_a: &mut [f64], reference: Option<usize>) {
     ln_a.iter_mut().for_each(|x| *x -= r);
 }
 
+/// Wheels the rounds before the last are fitted on.
+const SAMPLE: usize = 20_000;
+
 /// Bootstrap resamples of the wheels for the factors' interval.
 const BOOTSTRAP: usize = 64;
 
@@ -1071,12 +1113,19 @@ pub fn estimate(
     let mut residuals: Vec<Residual> = Vec::new();
     let mut tying: Vec<(usize, f64)> = Vec::new();
     let mut spans: Vec<(usize, usize)> = Vec::new();
-    for _ in 0..o.rounds {
+    // The rounds before the last fit the factors and the prior on at most SAMPLE wheels
+    // (every k-th: a fleet's worth of flats tie the stations as well as the whole fleet).
+    let stride = histories.len().div_ceil(SAMPLE).max(1);
+    for round in 0..o.rounds {
+        let last = round + 1 == o.rounds;
         wheels.clear();
         residuals.clear();
         tying.clear();
         spans.clear();
-        for (h, ps) in histories.iter().zip(&groups) {
+        for (k, (h, ps)) in histories.iter().zip(&groups).enumerate() {
+            if !last && k % stride != 0 {
+                continue;
+            }
             let Some(w) = fit.wheel(&h.wheel, ps, &mut scratch) else {
                 continue;
             };
@@ -1117,7 +1166,7 @@ pub fn estimate(
     // The factors' interval: the two-way fit on wheels resampled with replacement.
     let sets: Vec<&[(usize, f64)]> = spans.iter().map(|&(a, b)| &tying[a..b]).collect();
     let mut draws: Vec<Vec<f64>> = vec![Vec::with_capacity(BOOTSTRAP); ns];
-    let mut rng = SplitMix(0x464c_4545_54);
+    let mut rng = SplitMix(0x0046_4c45_4554);
     let mut sample: Vec<&[(usize, f64)]> = Vec::with_capacity(sets.len());
     for _ in 0..if sets.is_empty() { 0 } else { BOOTSTRAP } {
         sample.clear();

@@ -6,10 +6,10 @@
 //! - [`history`]: records grouped by wheel (its id, or vehicle + axle + side with the leading
 //!   end), ordered, cut by workshop events and a window;
 //! - [`force`]: the dynamic force of a flat: KAM's, or a full-model sweep table's;
-//! - [`estimate`]: the posterior over each wheel's flat length (no flat included), the station
+//! - [`estimate`](mod@estimate): the posterior over each wheel's flat length (no flat included), the station
 //!   factors estimated jointly;
 //! - [`drift`]: a CUSUM per station on its round wheels' readings;
-//! - [`assess`]: the estimate, the drift watch, and the estimate without a drifting
+//! - [`assess`](mod@assess): the estimate, the drift watch, and the estimate without a drifting
 //!   detector's passages;
 //! - [`synth`]: a synthetic fleet whose truth comes from full-model tables per station.
 
