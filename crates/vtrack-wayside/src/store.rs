@@ -169,13 +169,22 @@ impl Store {
                 "no such store (make one with vtrack wayside ingest)",
             ));
         }
-        let conn = Connection::open_with_flags(
-            path,
-            OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
-        )
-        .map_err(|e| err(path, e))?;
+        // Opened for writing but set to query only: a read-only connection could not remove the
+        // WAL's side files when it closes, and would leave `-wal` and `-shm` beside the store.
+        // Where the file itself is read-only, a read-only connection it is.
+        let writable = std::fs::metadata(path)
+            .map(|m| !m.permissions().readonly())
+            .unwrap_or(false);
+        let flags = if writable {
+            OpenFlags::SQLITE_OPEN_READ_WRITE | OpenFlags::SQLITE_OPEN_NO_MUTEX
+        } else {
+            OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX
+        };
+        let conn = Connection::open_with_flags(path, flags).map_err(|e| err(path, e))?;
         conn.busy_timeout(std::time::Duration::from_secs(30))
             .map_err(|e| err(path, e))?;
+        conn.pragma_update(None, "query_only", true)
+            .map_err(|e| err(path, format!("not a SQLite store ({e})")))?;
         let s = Store {
             conn,
             path: path.to_path_buf(),

@@ -247,7 +247,7 @@ impl fmt::Display for SynthFleetReport {
         )?;
         writeln!(
             f,
-            "  records.csv, events.csv, truth_wheels.csv, truth_stations.csv and fleet.sqlite in {}",
+            "  records.csv, events.csv, truth_wheels.csv, truth_stations.csv, fleet.sqlite and this check (check.txt) in {}",
             self.out.display()
         )?;
         match &self.check_kam {
@@ -358,7 +358,7 @@ pub fn synth_fleet(o: &SynthFleetOptions, progress: OnProgress<'_>) -> Result<Sy
             None,
         )
     };
-    Ok(SynthFleetReport {
+    let report = SynthFleetReport {
         out: o.out.clone(),
         fleet,
         tracks,
@@ -374,7 +374,10 @@ pub fn synth_fleet(o: &SynthFleetOptions, progress: OnProgress<'_>) -> Result<Sy
         } else {
             "KAM".into()
         },
-    })
+    };
+    // The check beside the files it judged, as printed.
+    vtrack_io::run_dir::write_atomic(&o.out, "check.txt", report.to_string().as_bytes())?;
+    Ok(report)
 }
 
 /// The synthetic fleet's files.

@@ -97,28 +97,34 @@ pub struct Ingest {
 
 #[derive(clap::Args)]
 pub struct Wheels {
+    /// The store (an SQLite file written by vtrack wayside ingest).
     #[arg(long)]
     db: PathBuf,
     /// Order: p_cfr (P(length > 63.5 mm)), p_limit, p_flat, median, last_seen.
     #[arg(long, default_value = "p_cfr")]
     order: String,
+    /// Only wheels that passed this station.
     #[arg(long)]
     station: Option<String>,
+    /// Only this vehicle's wheels.
     #[arg(long)]
     vehicle: Option<String>,
     /// Wheels with an alarm of this rule set (fra, trafikverket, ratio3).
     #[arg(long)]
     rule: Option<String>,
+    /// Only wheels whose probability of a flat is at least this.
     #[arg(long = "min-p-flat", default_value_t = 0.0)]
     min_p_flat: f64,
     /// Rows shown and written.
     #[arg(long, default_value_t = 50)]
     limit: usize,
+    /// Rows skipped first (the next page).
     #[arg(long, default_value_t = 0)]
     offset: usize,
     /// Folder for wheels.csv (and wheels.parquet).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Write wheels.parquet beside wheels.csv.
     #[arg(long)]
     parquet: bool,
 }

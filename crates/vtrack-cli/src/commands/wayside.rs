@@ -22,6 +22,7 @@ pub enum WaysideAction {
     Wheel {
         /// The wheel (its id, or VEHICLE:AXLE:SIDE).
         id: String,
+        /// The store (an SQLite file written by vtrack wayside ingest).
         #[arg(long)]
         db: PathBuf,
         /// Folder for passages.csv, estimate.csv and the plot estimate.png.
@@ -32,6 +33,7 @@ pub enum WaysideAction {
     },
     /// The stations: their factors and the drift watch.
     Stations {
+        /// The store (an SQLite file written by vtrack wayside ingest).
         #[arg(long)]
         db: PathBuf,
         /// Folder for stations.csv, station_days.csv and the plot station_days.png.
