@@ -101,5 +101,34 @@ fn the_fleet_estimate_knows_a_synthetic_fleet_whose_truth_came_from_the_full_mod
         c.growing_coverage
     );
     assert!(c.p_growing_grew > 0.5 && c.p_growing_steady < 0.2);
-    let _ = std::fs::remove_dir_all(&out);
+    // A wheel's detail says which passages the estimate left out and why: the drifting
+    // station's from its drift's start, and nothing else at the steady stations of its
+    // current history.
+    let store = vtrack_wayside::store::Store::open_read_only(&out.join("fleet.sqlite")).unwrap();
+    let q = vtrack_app::fleet::WheelsQuery {
+        station: Some("S3".into()),
+        ..vtrack_app::fleet::WheelsQuery::default()
+    };
+    let (rows, _) = vtrack_app::fleet::wheels(&store, &q).unwrap();
+    let mut drifting = 0;
+    for r in rows.iter().take(8) {
+        let d =
+            vtrack_app::fleet::wheel(&store, &r.wheel, &Default::default(), &Default::default())
+                .unwrap();
+        assert_eq!(d.use_of.len(), d.passages.len());
+        let mut s3_used_after_left_out = false;
+        let mut left_out_at_s3 = false;
+        for (p, u) in d.passages.iter().zip(&d.use_of) {
+            if u.contains("drifting") {
+                assert_eq!(p.station, "S3", "{u}");
+                assert!(u.starts_with("S3 drifting from 2026-0"), "{u}");
+                left_out_at_s3 = true;
+                drifting += 1;
+            } else if p.station == "S3" && u == "used" && left_out_at_s3 {
+                s3_used_after_left_out = true;
+            }
+        }
+        assert!(!s3_used_after_left_out, "{:?}", d.use_of);
+    }
+    assert!(drifting >= 5, "{drifting} passages left out at S3");
 }

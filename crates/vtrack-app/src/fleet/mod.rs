@@ -702,8 +702,9 @@ pub fn wheel_csvs(d: &WheelDetail) -> (String, String) {
             "peak_kn",
             "static_kn",
             "wheel_radius_m",
+            "use",
         ],
-        d.passages.iter().map(|p| {
+        d.passages.iter().zip(&d.use_of).map(|(p, u)| {
             [
                 time::format(p.time),
                 p.station.clone(),
@@ -711,6 +712,7 @@ pub fn wheel_csvs(d: &WheelDetail) -> (String, String) {
                 format!("{:.3}", p.peak * 1e-3),
                 format!("{:.3}", p.static_force * 1e-3),
                 format!("{:.4}", p.radius),
+                u.clone(),
             ]
         }),
     );
@@ -750,6 +752,8 @@ pub fn wheel_csvs(d: &WheelDetail) -> (String, String) {
 pub struct WheelDetail {
     pub wheel: String,
     pub passages: Vec<Passage>,
+    /// For each passage: `used`, or why the estimate leaves it out.
+    pub use_of: Vec<String>,
     pub events: Vec<Event>,
     /// The estimate after each passage of its current history.
     pub over_time: Vec<WheelEstimate>,
@@ -825,9 +829,31 @@ pub fn wheel(store: &Store, id: &str, o: &FleetOptions, m: &MethodFiles) -> Resu
         .unwrap_or_default();
     let over_time = fit.over_time(id, &ps);
     let alarms = store.wheel_alarms(id).map_err(store_err)?;
+    let current: std::collections::HashSet<usize> = hs
+        .first()
+        .map(|h| h.passages.iter().copied().collect())
+        .unwrap_or_default();
+    let last_event = events
+        .iter()
+        .map(|e| e.time)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let use_of = passages
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            if current.contains(&i) {
+                fit.unused_because(p).unwrap_or_else(|| "used".into())
+            } else if p.time <= last_event {
+                "before the last workshop event".into()
+            } else {
+                format!("older than the window of {} days", o.window_days)
+            }
+        })
+        .collect();
     Ok(WheelDetail {
         wheel: id.to_string(),
         factors: stored,
+        use_of,
         passages,
         events,
         over_time,
@@ -862,10 +888,15 @@ impl fmt::Display for WheelDetail {
         for e in &self.events {
             writeln!(f, "  {} on {}", e.kind.name(), time::format(e.time))?;
         }
-        for p in &self.passages {
+        for (p, u) in self.passages.iter().zip(&self.use_of) {
+            let note = if u == "used" {
+                String::new()
+            } else {
+                format!("  not used: {u}")
+            };
             writeln!(
                 f,
-                "  {}  {:<10} {:>6.1} km/h  peak {:>7.1} kN  static {:>6.1} kN",
+                "  {}  {:<10} {:>6.1} km/h  peak {:>7.1} kN  static {:>6.1} kN{note}",
                 time::format(p.time),
                 p.station,
                 p.speed * 3.6,

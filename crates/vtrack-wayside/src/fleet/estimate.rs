@@ -558,16 +558,26 @@ impl Fitted {
     /// extrapolated), with a static force and a finite peak, and not at a drifting detector
     /// after its drift started.
     pub fn usable(&self, p: &Passage) -> bool {
+        self.unused_because(p).is_none()
+    }
+
+    /// Why a passage is left out of the estimate (`None`: it is used).
+    pub fn unused_because(&self, p: &Passage) -> Option<String> {
         let v = p.speed * 3.6;
         let dom = &self.cal.domain;
-        v >= dom.speed_kmh[0]
-            && v <= dom.speed_kmh[1]
-            && p.static_force > 0.0
-            && p.peak.is_finite()
-            && !self
-                .excluded
-                .iter()
-                .any(|e| e.station == p.station && p.time >= e.from)
+        if !(v >= dom.speed_kmh[0] && v <= dom.speed_kmh[1]) {
+            return Some(format!(
+                "speed {v:.1} km/h outside the method's {}–{} km/h",
+                dom.speed_kmh[0], dom.speed_kmh[1]
+            ));
+        }
+        if !(p.static_force > 0.0 && p.peak.is_finite()) {
+            return Some("no static force or peak".into());
+        }
+        self.excluded
+            .iter()
+            .find(|e| e.station == p.station && p.time >= e.from)
+            .map(|e| format!("{} drifting from {}", e.station, super::time::date(e.from)))
     }
 
     fn station_of(&self, s: &str) -> Option<usize> {
