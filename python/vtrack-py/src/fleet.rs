@@ -5,35 +5,41 @@
 use crate::errors::OrRaise;
 use pyo3::prelude::*;
 use std::path::PathBuf;
-use vtrack_app::fleet::{self, IngestOptions, MethodFiles, WheelsQuery};
+use vtrack_app::fleet::{self, EstimateSettings, IngestOptions, MethodFiles, WheelsQuery};
 use vtrack_wayside::fleet::FleetOptions;
 use vtrack_wayside::store::Store;
 
 #[allow(clippy::too_many_arguments)]
 fn options(
+    py: Python<'_>,
     window_days: f64,
     coverage: f64,
     noise: f64,
     method_error: Option<f64>,
     limit_mm: f64,
     reference_station: Option<String>,
-) -> FleetOptions {
-    FleetOptions {
+    error_band_kmh: f64,
+    relation: &str,
+) -> PyResult<FleetOptions> {
+    EstimateSettings {
         window_days,
         coverage,
         noise,
         method_error,
-        limit: limit_mm * 1e-3,
+        limit_mm,
         reference_station,
-        ..FleetOptions::default()
+        error_band_kmh,
+        relation: relation.to_string(),
     }
+    .options()
+    .or_raise(py)
 }
 
 /// Records files into the store (one transaction), then every wheel's estimate: (the report
 /// as the CLI prints it, per file (file, rows, added, repeated, bad)).
 #[allow(clippy::type_complexity)]
 #[pyfunction]
-#[pyo3(signature = (files, db, events=None, columns="", strict=false, radius_m=0.46, load_kn=100.0, axles=4, estimate=true, table=None, calibration=None, window_days=90.0, coverage=0.75, noise=0.02, method_error=None, limit_mm=63.5, reference_station=None))]
+#[pyo3(signature = (files, db, events=None, columns="", strict=false, radius_m=0.46, load_kn=100.0, axles=4, estimate=true, table=None, calibration=None, window_days=90.0, coverage=0.75, noise=0.02, method_error=None, limit_mm=63.5, reference_station=None, error_band_kmh=20.0, relation="chord"))]
 #[allow(clippy::too_many_arguments)]
 pub fn fleet_ingest(
     py: Python<'_>,
@@ -54,7 +60,20 @@ pub fn fleet_ingest(
     method_error: Option<f64>,
     limit_mm: f64,
     reference_station: Option<String>,
+    error_band_kmh: f64,
+    relation: &str,
 ) -> PyResult<(String, Vec<(String, u64, u64, u64, u64)>)> {
+    let fleet = options(
+        py,
+        window_days,
+        coverage,
+        noise,
+        method_error,
+        limit_mm,
+        reference_station,
+        error_band_kmh,
+        relation,
+    )?;
     let o = IngestOptions {
         files,
         db,
@@ -65,14 +84,7 @@ pub fn fleet_ingest(
         load_kn,
         axles,
         estimate,
-        fleet: options(
-            window_days,
-            coverage,
-            noise,
-            method_error,
-            limit_mm,
-            reference_station,
-        ),
+        fleet,
         method: MethodFiles { calibration, table },
     };
     let r = py
@@ -132,7 +144,7 @@ pub fn fleet_wheels(
 
 /// One wheel: (its summary as the CLI prints it, passages.csv text, estimate.csv text).
 #[pyfunction]
-#[pyo3(signature = (db, wheel, table=None, calibration=None, window_days=90.0, coverage=0.75, noise=0.02, method_error=None, limit_mm=63.5))]
+#[pyo3(signature = (db, wheel, table=None, calibration=None, window_days=90.0, coverage=0.75, noise=0.02, method_error=None, limit_mm=63.5, error_band_kmh=20.0, relation="chord"))]
 #[allow(clippy::too_many_arguments)]
 pub fn fleet_wheel(
     py: Python<'_>,
@@ -145,9 +157,21 @@ pub fn fleet_wheel(
     noise: f64,
     method_error: Option<f64>,
     limit_mm: f64,
+    error_band_kmh: f64,
+    relation: &str,
 ) -> PyResult<(String, String, String)> {
     let store = open(py, &db)?;
-    let o = options(window_days, coverage, noise, method_error, limit_mm, None);
+    let o = options(
+        py,
+        window_days,
+        coverage,
+        noise,
+        method_error,
+        limit_mm,
+        None,
+        error_band_kmh,
+        relation,
+    )?;
     let d = fleet::wheel(&store, wheel, &o, &MethodFiles { calibration, table }).or_raise(py)?;
     let (passages, estimate) = fleet::wheel_csvs(&d);
     Ok((d.to_string(), passages, estimate))

@@ -46,7 +46,8 @@ def test_ingest_wheels_wheel_and_stations_return_what_the_cli_writes(synthetic, 
     w = fleet.wheel(db, top, table=TABLES / "method.csv")
     assert len(w.passages) >= len(w.estimate) >= 1
     assert w.estimate.p_flat.iloc[-1] == pytest.approx(ranked.p_flat[0], abs=1e-4)
-    assert {"time", "station", "speed_kmh", "peak_kn"} <= set(w.passages.columns)
+    assert {"time", "station", "speed_kmh", "peak_kn", "use"} <= set(w.passages.columns)
+    assert (w.passages["use"] == "used").sum() == int(w.estimate["passages"].iloc[-1])
     st = fleet.stations(db)
     assert sorted(st.factors.station) == ["S1", "S2", "S3", "S4", "S5"]
     assert (st.factors.factor_lo <= st.factors.factor).all()
@@ -69,3 +70,5 @@ def test_bad_input_raises_a_vtrack_error_naming_it(tmp_path, synthetic):
         fleet.ingest(synthetic / "records.csv", db, events=bad)
     with pytest.raises(vtrack.ConfigError, match="coverage"):
         fleet.ingest(synthetic / "records.csv", db, coverage=2.0)
+    with pytest.raises(vtrack.ConfigError, match="relation"):
+        fleet.wheel(db, "NOPE:1:L", relation="worn")

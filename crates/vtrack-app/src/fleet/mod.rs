@@ -30,6 +30,58 @@ pub(crate) fn store_err(e: vtrack_wayside::store::StoreError) -> Error {
     Error::invalid(e.to_string())
 }
 
+/// The estimate's settings as a user gives them (the limit in mm, the depth relation by
+/// name), shared by the CLI and Python; [`EstimateSettings::options`] checks them once.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EstimateSettings {
+    pub window_days: f64,
+    pub coverage: f64,
+    pub noise: f64,
+    pub method_error: Option<f64>,
+    pub limit_mm: f64,
+    pub reference_station: Option<String>,
+    pub error_band_kmh: f64,
+    /// `chord` or `rounded`: the flat's depth from its length.
+    pub relation: String,
+}
+
+impl Default for EstimateSettings {
+    fn default() -> Self {
+        let o = FleetOptions::default();
+        EstimateSettings {
+            window_days: o.window_days,
+            coverage: o.coverage,
+            noise: o.noise,
+            method_error: o.method_error,
+            limit_mm: o.limit * 1e3,
+            reference_station: o.reference_station,
+            error_band_kmh: o.error_band_kmh,
+            relation: "chord".into(),
+        }
+    }
+}
+
+impl EstimateSettings {
+    /// The estimate's options, checked (each error names the field, its value and range).
+    pub fn options(&self) -> Result<FleetOptions> {
+        let relation = vtrack_wayside::sizing::Relation::parse(&self.relation)
+            .map_err(|_| Error::option("relation", self.relation.as_str(), "chord or rounded"))?;
+        let o = FleetOptions {
+            window_days: self.window_days,
+            coverage: self.coverage,
+            noise: self.noise,
+            method_error: self.method_error,
+            limit: self.limit_mm * 1e-3,
+            reference_station: self.reference_station.clone(),
+            error_band_kmh: self.error_band_kmh,
+            relation,
+            ..FleetOptions::default()
+        };
+        o.check().map_err(Error::invalid)?;
+        Ok(o)
+    }
+}
+
 /// What `vtrack wayside ingest` takes.
 #[derive(Clone, Debug)]
 pub struct IngestOptions {

@@ -2,7 +2,7 @@
 
 use crate::progress::Bar;
 use std::path::PathBuf;
-use vtrack_app::fleet::{self, IngestOptions, MethodFiles, WheelsQuery};
+use vtrack_app::fleet::{self, EstimateSettings, IngestOptions, MethodFiles, WheelsQuery};
 use vtrack_app::Result;
 use vtrack_wayside::fleet::FleetOptions;
 use vtrack_wayside::store::Store;
@@ -39,20 +39,24 @@ pub struct Estimate {
     /// Passages within a speed band this wide share the method's error, km/h.
     #[arg(long = "error-band-kmh", default_value_t = 20.0)]
     error_band_kmh: f64,
+    /// The flat's depth from its length: chord or rounded.
+    #[arg(long, default_value = "chord")]
+    relation: String,
 }
 
 impl Estimate {
-    fn options(&self) -> FleetOptions {
-        FleetOptions {
+    fn options(&self) -> Result<FleetOptions> {
+        EstimateSettings {
             window_days: self.window_days,
             coverage: self.coverage,
             noise: self.noise,
             method_error: self.method_error,
-            limit: self.limit_mm * 1e-3,
+            limit_mm: self.limit_mm,
             reference_station: self.reference_station.clone(),
             error_band_kmh: self.error_band_kmh,
-            ..FleetOptions::default()
+            relation: self.relation.clone(),
         }
+        .options()
     }
 
     fn method(&self) -> MethodFiles {
@@ -140,7 +144,7 @@ pub fn ingest(a: Ingest) -> Result<()> {
         load_kn: a.load_kn,
         axles: a.axles,
         estimate: !a.no_estimate,
-        fleet: a.estimate.options(),
+        fleet: a.estimate.options()?,
         method: a.estimate.method(),
     };
     let bar = Bar::new(false);
@@ -203,7 +207,7 @@ pub fn wheels(a: Wheels) -> Result<()> {
 
 pub fn wheel(db: PathBuf, id: String, out: Option<PathBuf>, e: Estimate) -> Result<()> {
     let store = open(&db)?;
-    let detail = fleet::wheel(&store, &id, &e.options(), &e.method())?;
+    let detail = fleet::wheel(&store, &id, &e.options()?, &e.method())?;
     out!("{detail}");
     if let Some(out) = out {
         for f in fleet::write_wheel(&detail, &out)? {

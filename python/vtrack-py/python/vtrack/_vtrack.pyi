@@ -44,7 +44,8 @@ def fleet_ingest(files: List[Path], db: Path, events: Optional[Path] = None, col
                  calibration: Optional[Path] = None, window_days: float = 90.0,
                  coverage: float = 0.75, noise: float = 0.02,
                  method_error: Optional[float] = None, limit_mm: float = 63.5,
-                 reference_station: Optional[str] = None
+                 reference_station: Optional[str] = None, error_band_kmh: float = 20.0,
+                 relation: str = "chord"
                  ) -> Tuple[str, List[Tuple[str, int, int, int, int]]]: ...
 def fleet_wheels(db: Path, order: str = "p_cfr", station: Optional[str] = None,
                  vehicle: Optional[str] = None, rule: Optional[str] = None,
@@ -53,6 +54,7 @@ def fleet_wheels(db: Path, order: str = "p_cfr", station: Optional[str] = None,
 def fleet_wheel(db: Path, wheel: str, table: Optional[Path] = None,
                 calibration: Optional[Path] = None, window_days: float = 90.0,
                 coverage: float = 0.75, noise: float = 0.02,
-                method_error: Optional[float] = None, limit_mm: float = 63.5
+                method_error: Optional[float] = None, limit_mm: float = 63.5,
+                error_band_kmh: float = 20.0, relation: str = "chord"
                 ) -> Tuple[str, str, str]: ...
 def fleet_stations(db: Path) -> Tuple[str, str]: ...

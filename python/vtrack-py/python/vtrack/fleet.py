@@ -60,20 +60,22 @@ def ingest(files: _Union[_PathLike, _Sequence[_PathLike]], db: _PathLike,
            calibration: _Optional[_PathLike] = None, window_days: float = 90.0,
            coverage: float = 0.75, noise: float = 0.02,
            method_error: _Optional[float] = None, limit_mm: float = 63.5,
-           reference_station: _Optional[str] = None) -> Ingest:
+           reference_station: _Optional[str] = None, error_band_kmh: float = 20.0,
+           relation: str = "chord") -> Ingest:
     """Records files (CSV or Parquet, the records schema; ``columns`` maps other names and
     units) into the store ``db`` in one transaction — the same file twice or overlapping
     files never duplicate a passage, bad rows are reported and kept out, an error or a kill
     leaves the store as it was — then every wheel's estimate (unless ``estimate=False``).
     ``events`` is a CSV ``wheel,time,event`` (reprofiled or replaced) that starts a wheel's
     history anew; ``table`` a full-model sweep (folder or cases.csv) the estimate takes the
-    force from where it covers a passage (KAM elsewhere)."""
+    force from where it covers a passage (KAM elsewhere); passages within ``error_band_kmh``
+    of speed share the method's error; ``relation`` (chord or rounded) gives the depth."""
     if isinstance(files, (str, _os.PathLike)):
         files = [files]
     report, per = _vtrack.fleet_ingest(
         [_Path(f) for f in files], _Path(db), _opt(events), columns, strict, radius_m,
         load_kn, axles, estimate, _opt(table), _opt(calibration), window_days, coverage,
-        noise, method_error, limit_mm, reference_station)
+        noise, method_error, limit_mm, reference_station, error_band_kmh, relation)
     return Ingest(report, _pd.DataFrame(per, columns=["file", "rows", "added", "repeated",
                                                       "bad"]))
 
@@ -109,13 +111,15 @@ class Wheel:
 def wheel(db: _PathLike, wheel: str, table: _Optional[_PathLike] = None,
           calibration: _Optional[_PathLike] = None, window_days: float = 90.0,
           coverage: float = 0.75, noise: float = 0.02,
-          method_error: _Optional[float] = None, limit_mm: float = 63.5) -> Wheel:
+          method_error: _Optional[float] = None, limit_mm: float = 63.5,
+          error_band_kmh: float = 20.0, relation: str = "chord") -> Wheel:
     """One wheel of the store (its id, or ``VEHICLE:AXLE:SIDE`` as seen from the A end),
     estimated with the store's fitted station factors and prior, after each passage of its
-    current history."""
+    current history; ``passages["use"]`` says which passages it used and why it left the
+    others out."""
     summary, passages, estimate = _vtrack.fleet_wheel(
         _Path(db), wheel, _opt(table), _opt(calibration), window_days, coverage, noise,
-        method_error, limit_mm)
+        method_error, limit_mm, error_band_kmh, relation)
     return Wheel(wheel, summary, _frame(passages), _frame(estimate))
 
 
