@@ -379,7 +379,10 @@ pub fn ingest(o: &IngestOptions, progress: OnProgress<'_>) -> Result<IngestRepor
 pub struct EstimateReport {
     pub wheels: usize,
     pub passages: usize,
-    pub unused: usize,
+    /// Passages of the current histories left out: at a drifting detector after its drift
+    /// started, and outside the method's speed domain.
+    pub unused_drifting: usize,
+    pub unused_speed: usize,
     pub flagged: usize,
     pub prior_flat: f64,
     pub stations: Vec<vtrack_wayside::fleet::StationFactor>,
@@ -391,9 +394,16 @@ impl fmt::Display for EstimateReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
             f,
-            "  fleet estimated in {:.1} s: {} wheels from {} passages ({} outside KAM's speed range, not used); P(flat) a priori {:.3}; {} wheels with P(length > 63.5 mm) > 0.5",
-            self.seconds, self.wheels, self.passages, self.unused, self.prior_flat, self.flagged
+            "  fleet estimated in {:.1} s: {} wheels from {} passages; P(flat) a priori {:.3}; {} wheels with P(length > 63.5 mm) > 0.5",
+            self.seconds, self.wheels, self.passages, self.prior_flat, self.flagged
         )?;
+        if self.unused_drifting + self.unused_speed > 0 {
+            writeln!(
+                f,
+                "  not used: {} passages at a drifting detector after its drift started, {} outside the method's speed range",
+                self.unused_drifting, self.unused_speed
+            )?;
+        }
         for s in &self.stations {
             writeln!(
                 f,
@@ -501,7 +511,8 @@ pub fn estimate_store(
     Ok(EstimateReport {
         wheels: fleet.wheels.len(),
         passages: passages.len(),
-        unused: fleet.unused,
+        unused_drifting: fleet.unused_drifting,
+        unused_speed: fleet.unused - fleet.unused_drifting,
         flagged: fleet.wheels.iter().filter(|w| w.p_cfr > 0.5).count(),
         prior_flat: fleet.fitted.prior_flat,
         stations: fleet.stations,

@@ -386,9 +386,11 @@ pub struct Fleet {
     pub stations: Vec<StationFactor>,
     /// The model as fitted (round level, station factors, prior): any wheel's posterior.
     pub fitted: Fitted,
-    /// Passages not used: outside KAM's speed domain, or at a drifting detector after its
-    /// drift started.
+    /// Passages of the wheels' current histories not used: outside the method's speed
+    /// domain, or at a drifting detector after its drift started ...
     pub unused: usize,
+    /// ... of them the drifting detectors'.
+    pub unused_drifting: usize,
     /// The seen impacts of the wheels with a sharp flat (the drift watch's data).
     pub residuals: Vec<Residual>,
 }
@@ -1106,6 +1108,15 @@ pub fn estimate(
         .collect();
     let unused = histories.iter().map(|h| h.passages.len()).sum::<usize>()
         - groups.iter().map(Vec::len).sum::<usize>();
+    let unused_drifting = histories
+        .iter()
+        .flat_map(|h| h.passages.iter().map(|&i| &passages[i]))
+        .filter(|p| {
+            excluded
+                .iter()
+                .any(|e| e.station == p.station && p.time >= e.from)
+        })
+        .count();
     let mut fit = Fitted::new(method, o, RoundLevel::fit(groups.iter().flatten().copied()))?;
     fit.excluded = excluded.to_vec();
     let ns = fit.stations.len();
@@ -1222,6 +1233,7 @@ pub fn estimate(
         stations,
         fitted: fit,
         unused,
+        unused_drifting,
         residuals,
     })
 }
