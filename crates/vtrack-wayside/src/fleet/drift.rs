@@ -87,7 +87,7 @@ pub struct DriftAlarm {
 /// The other stations' residuals are taken over this many days either side of a day.
 const OTHERS_DAYS: i64 = 3;
 /// The CUSUM's reference value is raised by this many standard errors of the baseline.
-const BASELINE_SDS: f64 = 1.0;
+const BASELINE_SDS: f64 = 0.5;
 /// Days of a block for the long-run variance of the daily z's.
 const BLOCK: usize = 7;
 
@@ -353,8 +353,9 @@ fn pass(
         // value is raised by half that error (in each day's standard errors). Measured on the
         // test's fleets of residuals drawn directly (100 without drift, 100 with): false
         // alarms in 12 of 500 station-runs without the term, 7 with half, 1 with twice; the
-        // drift flagged in 100 of 100 each time. Twice missed drifts of the synthetic fleet
-        // (README, "The fleet"), whose flats give far fewer readings a day; half is the choice.
+        // drift flagged in 100 of 100 each time. A whole error missed 2 of the 10 drifts of the
+        // synthetic fleet (README, "The fleet"), whose flats give far fewer readings a day;
+        // half missed none of them.
         let sd_b = inflate / w.sqrt();
         let (mut up, mut down) = (0.0f64, 0.0f64);
         let (mut up_zero, mut down_zero) = (rel[0].0, rel[0].0);
@@ -483,13 +484,15 @@ mod tests {
 
     #[test]
     fn a_drifting_detector_is_flagged_with_its_start_and_direction() {
-        // S3 reading 0.3 % a day higher from day 45 (its readings +4.5 % by day 60), in 20
-        // fleets: flagged in every one, up, the start dated no more than a week before the
-        // change began (a CUSUM dates it at its last zero) and before the day flagged; other
-        // stations flagged beside it at most twice in the 80 steady station-runs (measured:
-        // flagged in 100 of 100 fleets, on days 51–59; 8 others in 400).
+        // S3 reading 0.3 % a day higher from day 45 (its readings +4.5 % by day 60), in 100
+        // fleets: flagged in every one, up, the start dated no more than ten days before the
+        // change began (a CUSUM dates it at its last zero; measured: day 37 at the earliest)
+        // and before the day flagged; other
+        // stations flagged beside it in at most 3 % of the 400 steady station-runs (measured:
+        // 8; a drift up at one station reads as a smaller one down at the others, whose
+        // reference it is part of until it is flagged).
         let mut others = 0;
-        for seed in 1..=20 {
+        for seed in 1..=100 {
             let alarms = run(&residuals(seed, Some((2, 45.0, 0.003))));
             let a = alarms
                 .iter()
@@ -498,12 +501,12 @@ mod tests {
             assert_eq!(a.direction, "up");
             let (start, flagged) = (a.start / DAY, a.flagged / DAY);
             assert!(
-                (38.0..=flagged).contains(&start) && flagged <= 90.0,
+                (35.0..=flagged).contains(&start) && flagged <= 90.0,
                 "seed {seed}: start {start}, flagged {flagged}"
             );
             others += alarms.len() - 1;
         }
-        assert!(others <= 2, "{others} steady stations flagged");
+        assert!(others <= 12, "{others} steady stations flagged");
         // The same drift downward is flagged down.
         let alarms = run(&residuals(1, Some((2, 45.0, -0.003))));
         assert_eq!(alarms.len(), 1);
