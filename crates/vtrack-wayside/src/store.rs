@@ -372,46 +372,34 @@ impl Store {
 
     /// Every passage, in time order.
     pub fn passages(&self) -> Result<Vec<Passage>, StoreError> {
-        let mut q = self
-            .conn
-            .prepare("SELECT wheel, station, time, speed, peak, static, radius FROM passages ORDER BY time")
-            .map_err(|e| err(&self.path, e))?;
-        let rows = q
-            .query_map([], |r| {
-                Ok(Passage {
-                    wheel: r.get(0)?,
-                    station: r.get(1)?,
-                    time: r.get(2)?,
-                    speed: r.get(3)?,
-                    peak: r.get(4)?,
-                    static_force: r.get(5)?,
-                    radius: r.get(6)?,
-                })
-            })
-            .map_err(|e| err(&self.path, e))?;
-        rows.collect::<Result<_, _>>()
-            .map_err(|e| err(&self.path, e))
+        self.rows(
+            "SELECT wheel, station, time, speed, peak, static, radius FROM passages ORDER BY time",
+            [],
+            passage_row,
+        )
     }
 
     /// One wheel's passages, in time order.
     pub fn wheel_passages(&self, wheel: &str) -> Result<Vec<Passage>, StoreError> {
+        self.rows(
+            "SELECT wheel, station, time, speed, peak, static, radius FROM passages WHERE wheel = ?1 ORDER BY time",
+            [wheel],
+            passage_row,
+        )
+    }
+
+    /// The rows of a query, each mapped (the statement cached).
+    fn rows<T, P: rusqlite::Params>(
+        &self,
+        sql: &str,
+        params: P,
+        map: impl FnMut(&rusqlite::Row<'_>) -> rusqlite::Result<T>,
+    ) -> Result<Vec<T>, StoreError> {
         let mut q = self
             .conn
-            .prepare_cached("SELECT wheel, station, time, speed, peak, static, radius FROM passages WHERE wheel = ?1 ORDER BY time")
+            .prepare_cached(sql)
             .map_err(|e| err(&self.path, e))?;
-        let rows = q
-            .query_map([wheel], |r| {
-                Ok(Passage {
-                    wheel: r.get(0)?,
-                    station: r.get(1)?,
-                    time: r.get(2)?,
-                    speed: r.get(3)?,
-                    peak: r.get(4)?,
-                    static_force: r.get(5)?,
-                    radius: r.get(6)?,
-                })
-            })
-            .map_err(|e| err(&self.path, e))?;
+        let rows = q.query_map(params, map).map_err(|e| err(&self.path, e))?;
         rows.collect::<Result<_, _>>()
             .map_err(|e| err(&self.path, e))
     }
@@ -615,12 +603,10 @@ impl Store {
 
     /// The station factors of the last estimate, in station order.
     pub fn station_rows(&self) -> Result<Vec<StationFactor>, StoreError> {
-        let mut q = self
-            .conn
-            .prepare_cached("SELECT station, factor, lo, hi, tied, round_offset FROM station_factors ORDER BY station")
-            .map_err(|e| err(&self.path, e))?;
-        let rows = q
-            .query_map([], |r| {
+        self.rows(
+            "SELECT station, factor, lo, hi, tied, round_offset FROM station_factors ORDER BY station",
+            [],
+            |r| {
                 Ok(StationFactor {
                     station: r.get(0)?,
                     factor: r.get(1)?,
@@ -629,20 +615,16 @@ impl Store {
                     tied_passages: r.get::<_, i64>(4)? as usize,
                     round_offset: r.get(5)?,
                 })
-            })
-            .map_err(|e| err(&self.path, e))?;
-        rows.collect::<Result<_, _>>()
-            .map_err(|e| err(&self.path, e))
+            },
+        )
     }
 
     /// The drift watch's days, by station and day.
     pub fn station_days(&self) -> Result<Vec<StationDay>, StoreError> {
-        let mut q = self
-            .conn
-            .prepare_cached("SELECT station, day, shift, se, passages, up, down FROM station_days ORDER BY station, day")
-            .map_err(|e| err(&self.path, e))?;
-        let rows = q
-            .query_map([], |r| {
+        self.rows(
+            "SELECT station, day, shift, se, passages, up, down FROM station_days ORDER BY station, day",
+            [],
+            |r| {
                 Ok(StationDay {
                     station: r.get(0)?,
                     day: r.get(1)?,
@@ -652,20 +634,16 @@ impl Store {
                     up: r.get(5)?,
                     down: r.get(6)?,
                 })
-            })
-            .map_err(|e| err(&self.path, e))?;
-        rows.collect::<Result<_, _>>()
-            .map_err(|e| err(&self.path, e))
+            },
+        )
     }
 
     /// The drift alarms of the last estimate.
     pub fn drift_alarms(&self) -> Result<Vec<DriftAlarm>, StoreError> {
-        let mut q = self
-            .conn
-            .prepare_cached("SELECT station, start, flagged, shift, direction FROM drift_alarms ORDER BY station")
-            .map_err(|e| err(&self.path, e))?;
-        let rows = q
-            .query_map([], |r| {
+        self.rows(
+            "SELECT station, start, flagged, shift, direction FROM drift_alarms ORDER BY station",
+            [],
+            |r| {
                 let dir: String = r.get(4)?;
                 Ok(DriftAlarm {
                     station: r.get(0)?,
@@ -674,10 +652,8 @@ impl Store {
                     shift: r.get(3)?,
                     direction: if dir == "down" { "down" } else { "up" },
                 })
-            })
-            .map_err(|e| err(&self.path, e))?;
-        rows.collect::<Result<_, _>>()
-            .map_err(|e| err(&self.path, e))
+            },
+        )
     }
 
     /// A wheel's strongest alarms of the last estimate ("" when none, or not estimated).
@@ -815,44 +791,36 @@ impl Store {
             "SELECT wheel, vehicle, p_flat, median_m, lo_m, hi_m, p_cfr, p_limit, depth_m, passages, stations, first_seen, last_seen, alarms, p_growing {filter} ORDER BY {}, wheel LIMIT ?5 OFFSET ?6",
             q.order.sql()
         );
-        let mut st = self
-            .conn
-            .prepare_cached(&sql)
-            .map_err(|e| err(&self.path, e))?;
-        let rows = st
-            .query_map(
-                params![
-                    q.min_p_flat,
-                    q.vehicle,
-                    q.station,
-                    q.alarm,
-                    q.limit as i64,
-                    q.offset as i64
-                ],
-                |r| {
-                    Ok(Ranked {
-                        wheel: r.get(0)?,
-                        vehicle: r.get(1)?,
-                        p_flat: r.get(2)?,
-                        median: r.get(3)?,
-                        lo: r.get(4)?,
-                        hi: r.get(5)?,
-                        p_cfr: r.get(6)?,
-                        p_limit: r.get(7)?,
-                        depth: r.get(8)?,
-                        passages: r.get(9)?,
-                        stations: r.get(10)?,
-                        first_seen: r.get(11)?,
-                        last_seen: r.get(12)?,
-                        alarms: r.get(13)?,
-                        p_growing: r.get(14)?,
-                    })
-                },
-            )
-            .map_err(|e| err(&self.path, e))?;
-        let rows = rows
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| err(&self.path, e))?;
+        let rows = self.rows(
+            &sql,
+            params![
+                q.min_p_flat,
+                q.vehicle,
+                q.station,
+                q.alarm,
+                q.limit as i64,
+                q.offset as i64
+            ],
+            |r| {
+                Ok(Ranked {
+                    wheel: r.get(0)?,
+                    vehicle: r.get(1)?,
+                    p_flat: r.get(2)?,
+                    median: r.get(3)?,
+                    lo: r.get(4)?,
+                    hi: r.get(5)?,
+                    p_cfr: r.get(6)?,
+                    p_limit: r.get(7)?,
+                    depth: r.get(8)?,
+                    passages: r.get(9)?,
+                    stations: r.get(10)?,
+                    first_seen: r.get(11)?,
+                    last_seen: r.get(12)?,
+                    alarms: r.get(13)?,
+                    p_growing: r.get(14)?,
+                })
+            },
+        )?;
         Ok((rows, total as usize))
     }
 }
@@ -872,4 +840,17 @@ fn now() -> f64 {
     std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0.0, |d| d.as_secs_f64())
+}
+
+/// A passage from the columns wheel, station, time, speed, peak, static, radius.
+fn passage_row(r: &rusqlite::Row<'_>) -> rusqlite::Result<Passage> {
+    Ok(Passage {
+        wheel: r.get(0)?,
+        station: r.get(1)?,
+        time: r.get(2)?,
+        speed: r.get(3)?,
+        peak: r.get(4)?,
+        static_force: r.get(5)?,
+        radius: r.get(6)?,
+    })
 }
