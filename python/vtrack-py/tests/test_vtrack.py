@@ -166,6 +166,7 @@ def test_the_examples_run(tmp_path):
 
 INTERRUPTED = """
 import time, vtrack
+print("started", flush=True)
 t0 = time.time()
 try:
     vtrack.run("zygiene2015")          # the full reference run: tens of seconds
@@ -176,7 +177,10 @@ except KeyboardInterrupt:
 
 def test_ctrl_c_interrupts_a_run_cleanly():
     p = subprocess.Popen([sys.executable, "-c", INTERRUPTED], stdout=subprocess.PIPE, text=True)
-    time.sleep(2.0)
+    # The signal once the run has begun: a fresh virtual environment's first import (numpy,
+    # pandas compiling their bytecode) can take longer than a fixed wait.
+    assert p.stdout.readline() == "started\n"
+    time.sleep(1.0)
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=60)
     # The run looks for a pending signal every 4096 steps: a fraction of a second.

@@ -713,6 +713,21 @@ pub fn write_wheel(d: &WheelDetail, out: &Path) -> Result<Vec<PathBuf>> {
     let (passages, estimate) = wheel_csvs(d);
     write_atomic(out, "passages.csv", passages.as_bytes())?;
     write_atomic(out, "estimate.csv", estimate.as_bytes())?;
+    crate::report::write_figure(out, "estimate", &estimate_figure(d))?;
+    Ok([
+        "passages.csv",
+        "estimate.csv",
+        "estimate.svg",
+        "estimate.png",
+    ]
+    .iter()
+    .map(|f| out.join(f))
+    .collect())
+}
+
+/// A wheel's estimate after each passage: the median and the 90 % interval of its flat
+/// length against days, with the 63.5 mm limit.
+pub fn estimate_figure(d: &WheelDetail) -> crate::report::plot::Figure {
     let t0 = d.over_time.first().map_or(0.0, |w| w.last_seen);
     let days: Vec<f64> = d
         .over_time
@@ -737,16 +752,46 @@ pub fn write_wheel(d: &WheelDetail, out: &Path) -> Result<Vec<PathBuf>> {
             vec![63.5, 63.5],
         );
     }
-    crate::report::write_figure(out, "estimate", &fig)?;
-    Ok([
-        "passages.csv",
-        "estimate.csv",
-        "estimate.svg",
-        "estimate.png",
-    ]
-    .iter()
-    .map(|f| out.join(f))
-    .collect())
+    fig
+}
+
+/// A wheel's passages: the dynamic force (peak less static) against the day, one series of
+/// points per station (`against = "speed"`: against the speed instead).
+pub fn passages_figure(d: &WheelDetail, against_speed: bool) -> crate::report::plot::Figure {
+    let t0 = d.passages.first().map_or(0.0, |p| p.time);
+    let (title, x_label) = if against_speed {
+        ("dynamic force of each passage against speed", "speed, km/h")
+    } else {
+        (
+            "dynamic force of each passage",
+            "days since its first passage",
+        )
+    };
+    let mut fig = crate::report::plot::Figure::new(
+        &format!("wheel {}: {title}", d.wheel),
+        x_label,
+        "peak less static force, kN",
+    );
+    let mut stations: Vec<&str> = d.passages.iter().map(|p| p.station.as_str()).collect();
+    stations.sort_unstable();
+    stations.dedup();
+    for st in stations {
+        let (x, y): (Vec<f64>, Vec<f64>) = d
+            .passages
+            .iter()
+            .filter(|p| p.station == st)
+            .map(|p| {
+                let x = if against_speed {
+                    p.speed * 3.6
+                } else {
+                    (p.time - t0) / time::DAY
+                };
+                (x, (p.peak - p.static_force) * 1e-3)
+            })
+            .unzip();
+        fig = fig.scatter(st, x, y);
+    }
+    fig
 }
 
 /// The ranked wheels as `wheels.csv` text ([`WHEEL_COLUMNS`]).
@@ -868,6 +913,17 @@ pub fn fitted_from_store(
 
 /// A wheel of the store, estimated with the store's fitted round level and station factors.
 pub fn wheel(store: &Store, id: &str, o: &FleetOptions, m: &MethodFiles) -> Result<WheelDetail> {
+    let loaded = load_method(m, Some(store))?;
+    wheel_with(store, id, o, &loaded)
+}
+
+/// [`wheel`] with the method already loaded (a server keeps it between requests).
+pub fn wheel_with(
+    store: &Store,
+    id: &str,
+    o: &FleetOptions,
+    loaded: &LoadedMethod,
+) -> Result<WheelDetail> {
     let passages = store.wheel_passages(id).map_err(store_err)?;
     if passages.is_empty() {
         return Err(Error::invalid(format!(
@@ -876,7 +932,6 @@ pub fn wheel(store: &Store, id: &str, o: &FleetOptions, m: &MethodFiles) -> Resu
         )));
     }
     let events = store.events(Some(id)).map_err(store_err)?;
-    let loaded = load_method(m, Some(store))?;
     let fit = fitted_from_store(store, o, loaded.method(), &passages)?;
     let stored = store.station_factors().map_err(store_err)?;
     let hs = histories(&passages, &events, o.window_days);
@@ -1066,6 +1121,20 @@ pub fn write_stations(st: &Stations, out: &Path) -> Result<Vec<PathBuf>> {
     let (rows, days) = stations_csvs(st);
     write_atomic(out, "stations.csv", rows.as_bytes())?;
     write_atomic(out, "station_days.csv", days.as_bytes())?;
+    crate::report::write_figure(out, "station_days", &cusum_figure(st))?;
+    Ok([
+        "stations.csv",
+        "station_days.csv",
+        "station_days.svg",
+        "station_days.png",
+    ]
+    .iter()
+    .map(|f| out.join(f))
+    .collect())
+}
+
+/// The drift watch: each station's CUSUM (up less down) against the day.
+pub fn cusum_figure(st: &Stations) -> crate::report::plot::Figure {
     let t0 = st.days.iter().map(|d| d.day).fold(f64::INFINITY, f64::min);
     let mut fig = crate::report::plot::Figure::new(
         "detector drift watch: each station's CUSUM (alarm at 8, confirmed over wheels)",
@@ -1083,16 +1152,43 @@ pub fn write_stations(st: &Stations, out: &Path) -> Result<Vec<PathBuf>> {
             fig = fig.line(&s.station, x, y);
         }
     }
-    crate::report::write_figure(out, "station_days", &fig)?;
-    Ok([
-        "stations.csv",
-        "station_days.csv",
-        "station_days.svg",
-        "station_days.png",
-    ]
-    .iter()
-    .map(|f| out.join(f))
-    .collect())
+    fig
+}
+
+/// One station's factor over time: its fitted factor times each day's shift against the
+/// other stations, with the band of two standard errors, and the factor's 90 % interval.
+pub fn factor_figure(st: &Stations, station: &str) -> crate::report::plot::Figure {
+    let t0 = st.days.iter().map(|d| d.day).fold(f64::INFINITY, f64::min);
+    let a = st
+        .factors
+        .iter()
+        .find(|f| f.station == station)
+        .map_or(1.0, |f| f.factor);
+    let days: Vec<&StationDay> = st.days.iter().filter(|d| d.station == station).collect();
+    let x: Vec<f64> = days.iter().map(|d| (d.day - t0) / time::DAY).collect();
+    let at = |k: f64| {
+        days.iter()
+            .map(|d| a * (d.shift + k * d.se).exp())
+            .collect()
+    };
+    let mut fig = crate::report::plot::Figure::new(
+        &format!("station {station}: factor over time (each day against the others)"),
+        "days since the first day watched",
+        "station factor",
+    )
+    .scatter("day", x.clone(), at(0.0))
+    .line("+2 standard errors", x.clone(), at(2.0))
+    .line("−2 standard errors", x.clone(), at(-2.0));
+    if let (Some(f), Some(x0), Some(x1)) = (
+        st.factors.iter().find(|f| f.station == station),
+        x.first(),
+        x.last(),
+    ) {
+        fig = fig
+            .line("fitted factor, 90 % low", vec![*x0, *x1], vec![f.lo, f.lo])
+            .line("fitted factor, 90 % high", vec![*x0, *x1], vec![f.hi, f.hi]);
+    }
+    fig
 }
 
 /// The stations of a store.

@@ -45,7 +45,7 @@ pub struct Estimate {
 }
 
 impl Estimate {
-    fn options(&self) -> Result<FleetOptions> {
+    fn settings(&self) -> EstimateSettings {
         EstimateSettings {
             window_days: self.window_days,
             coverage: self.coverage,
@@ -56,7 +56,10 @@ impl Estimate {
             error_band_kmh: self.error_band_kmh,
             relation: self.relation.clone(),
         }
-        .options()
+    }
+
+    fn options(&self) -> Result<FleetOptions> {
+        self.settings().options()
     }
 
     fn method(&self) -> MethodFiles {
@@ -226,5 +229,48 @@ pub fn stations(db: PathBuf, out: Option<PathBuf>) -> Result<()> {
             outln!("wrote {}", f.display());
         }
     }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct Serve {
+    /// The store (an SQLite file written by vtrack wayside ingest; opened query-only).
+    #[arg(long)]
+    db: PathBuf,
+    /// The address to listen on (port 0: any free port).
+    #[arg(long, default_value = vtrack_web::DEFAULT_ADDR)]
+    addr: std::net::SocketAddr,
+    /// A file whose first line is the bearer token every request must carry (required for
+    /// an address other than loopback; at least 16 characters).
+    #[arg(long = "token-file")]
+    token_file: Option<PathBuf>,
+    #[command(flatten)]
+    estimate: Estimate,
+}
+
+pub fn serve(a: Serve) -> Result<()> {
+    let token = match &a.token_file {
+        Some(p) => Some(vtrack_web::read_token(p)?),
+        None => None,
+    };
+    let o = vtrack_web::ServeOptions {
+        db: a.db,
+        addr: a.addr,
+        token,
+        settings: a.estimate.settings(),
+        method: a.estimate.method(),
+    };
+    o.check()?;
+    if !o.addr.ip().is_loopback() {
+        eprintln!(
+            "vtrack: warning: serving on {} (not loopback): every request needs the bearer token; the traffic is not encrypted (put a TLS proxy in front)",
+            o.addr
+        );
+    }
+    let db = o.db.display().to_string();
+    vtrack_web::serve(&o, crate::stop_flag(), |addr| {
+        outln!("vtrack wayside serve: {db} on http://{addr}/ (Ctrl-C stops)");
+    })?;
+    outln!("vtrack wayside serve: stopped");
     Ok(())
 }

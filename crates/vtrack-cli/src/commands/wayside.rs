@@ -40,6 +40,9 @@ pub enum WaysideAction {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The fleet on a screen: a read-only dashboard and JSON API over the store (loopback
+    /// unless --addr says otherwise; any other address needs --token-file).
+    Serve(super::fleet::Serve),
     /// A labelled synthetic record set from full-model runs (random flats, speeds, loads and
     /// impact positions; five crib zones; sensor noise): test data for `size`.
     Synth {
@@ -178,6 +181,7 @@ pub fn run(a: WaysideAction) -> Result<()> {
             estimate,
         } => super::fleet::wheel(db, id, out, estimate)?,
         WaysideAction::Stations { db, out } => super::fleet::stations(db, out)?,
+        WaysideAction::Serve(a) => super::fleet::serve(a)?,
         WaysideAction::Size(s) => {
             let o = SizeOptions {
                 records: s.common.into(),

@@ -196,6 +196,13 @@ struct Kernel {
 }
 
 impl Kernel {
+    /// The one kernel of the process: it depends on nothing but its constants and costs
+    /// about half a second to tabulate, so it is tabulated once.
+    fn shared() -> std::sync::Arc<Kernel> {
+        static K: std::sync::OnceLock<std::sync::Arc<Kernel>> = std::sync::OnceLock::new();
+        K.get_or_init(|| std::sync::Arc::new(Kernel::new())).clone()
+    }
+
     fn new() -> Self {
         let (r0, r1, dr) = (-1.6, 1.6, 0.002);
         let n = ((r1 - r0) / dr) as usize + 1;
@@ -518,6 +525,11 @@ impl<'a> Method<'a> {
     }
 }
 
+/// Tabulates the estimate's kernel now (a server does it before its first request).
+pub fn prepare() {
+    let _ = Kernel::shared();
+}
+
 impl Fitted {
     /// The model for a calibration, options and round level, every station factor 1.
     pub fn new(method: Method<'_>, o: &FleetOptions, round: RoundLevel) -> Result<Self, String> {
@@ -531,7 +543,7 @@ impl Fitted {
         Ok(Fitted {
             cal: cal.clone(),
             options: o.clone(),
-            kernel: std::sync::Arc::new(Kernel::new()),
+            kernel: Kernel::shared(),
             lengths,
             method_error: o.method_error.unwrap_or(cal.quality.rms_rel).max(1e-3),
             ln_factor: vec![0.0; stations.len()],
