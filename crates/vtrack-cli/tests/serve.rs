@@ -513,11 +513,24 @@ fn the_dashboard_in_chromium() {
     let href = between(&page, "class=\"wheel\" href=\"", "\"").to_string();
     let (wheel, log) = dom(&exe, &d.join("p2"), &s.url(&href));
     no_console_error(&log, "the wheel page");
-    for fig in ["passages-time", "passages-speed", "estimate"] {
+    // One point per passage in each passages chart; three lines at least (median and the
+    // interval's ends) in the estimate's.
+    let passages = between(&wheel, "<table id=\"passages\">", "</table>")
+        .matches("<tr")
+        .count()
+        - 1;
+    assert!(passages >= 1);
+    for (fig, least_points, least_lines) in [
+        ("passages-time", passages, 0),
+        ("passages-speed", passages, 0),
+        ("estimate", 0, 3),
+    ] {
         let f = between(&wheel, &format!("<figure id=\"{fig}\">"), "</figure>");
         assert!(
-            f.contains("<svg") && f.matches("<circle").count() + f.matches("<path").count() > 3,
-            "{fig}: {f:.300}"
+            f.contains("<svg")
+                && f.matches("<circle").count() >= least_points
+                && f.matches("<path").count() >= least_lines,
+            "{fig} ({passages} passages): {f:.300}"
         );
     }
     assert!(wheel.contains(&format!("wheel {}", listed[0])));

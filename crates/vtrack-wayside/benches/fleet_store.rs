@@ -4,7 +4,6 @@
 //! drift watch and the second estimate it may call for), with KAM and with a full-model table.
 //! Run: `cargo bench -p vtrack-wayside --bench fleet_store`.
 
-use std::fmt::Write as _;
 use std::time::Instant;
 use vtrack_wayside::fleet::drift::DriftOptions;
 use vtrack_wayside::fleet::history::{passage, Identity};
@@ -12,61 +11,12 @@ use vtrack_wayside::fleet::{assess, histories, FleetOptions, Method, Passage, Sw
 use vtrack_wayside::records::{read_csv, Mapping};
 use vtrack_wayside::store::Store;
 
-/// A wheel's flat (0: round) from its index: one wheel in ten, 20–120 mm.
-fn flat_of(w: usize) -> f64 {
-    if w % 10 == 3 {
-        0.02 + 0.1 * ((w * 7919) % 1000) as f64 / 1000.0
-    } else {
-        0.0
-    }
-}
-
 fn main() {
     let cal = vtrack_impact::Calibration::reference();
     // 10⁵ wheels (12 500 vehicles of 8) × 10 passages at 5 stations over 90 days; the
     // dynamic force of a seen flat from KAM at mid-span (the bench times the estimate, not
     // its accuracy: the tests do that).
-    let (wheels, per) = (100_000usize, 10usize);
-    let mut text = String::from(
-        "station,time,vehicle,axle,side,speed_kmh,peak_kn,static_kn,wheel_diameter_mm\n",
-    );
-    let mut n = 0usize;
-    for v in 0..wheels / 8 {
-        for k in 0..per {
-            let speed = 30.0 + 90.0 * (((v * 31 + k * 17) % 97) as f64 / 96.0);
-            let t = 20_454.0 * 86_400.0
-                + 90.0 * 86_400.0 * (((v * 13 + k * 7919) % 10_007) as f64 / 10_007.0);
-            let station = 1 + (v + k) % 5;
-            for w in 0..8 {
-                let id = v * 8 + w;
-                let l = flat_of(id);
-                let load = 60e3 + 50e3 * ((v % 11) as f64 / 10.0);
-                let dynamic = if l > 0.0 && (k + w) % 4 != 0 {
-                    cal.f_max(&vtrack_impact::ImpactInput {
-                        speed: speed / 3.6,
-                        flat_length: l,
-                        flat_depth: vtrack_impact::chord_depth(l, 0.46),
-                        wheel_radius: 0.46,
-                        static_load: load,
-                        psi: 0.0,
-                    })
-                } else {
-                    0.0
-                };
-                let rough = load * (0.02 + 0.01 * (((id * 37 + k * 11) % 100) as f64 / 50.0 - 1.0));
-                let _ = writeln!(
-                    text,
-                    "S{station},{},V{v:06},{},{},{speed:.2},{:.3},{:.3},920",
-                    vtrack_wayside::fleet::time::format(t),
-                    w / 2 + 1,
-                    if w % 2 == 0 { "L" } else { "R" },
-                    (load + rough + dynamic) * 1e-3,
-                    load * 1e-3
-                );
-                n += 1;
-            }
-        }
-    }
+    let (text, n) = vtrack_wayside::fleet::synth::scale_records(100_000, 10, 0.0);
     // Ingest: read, key every wheel, one transaction.
     let dir = std::env::temp_dir().join(format!("vtrack-bench-fleet-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);

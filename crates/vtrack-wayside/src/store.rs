@@ -12,8 +12,9 @@ use crate::fleet::history::{Event, EventKind, Passage};
 use rusqlite::{params, Connection, OpenFlags, OptionalExtension};
 use std::path::{Path, PathBuf};
 
-/// The schema this build writes.
-pub const SCHEMA_VERSION: i64 = 1;
+/// The schema this build writes. 1: passages, events, ingests, the estimate's tables;
+/// 2: an index per ranking order (a store of 1 gains them at its next `ingest`).
+pub const SCHEMA_VERSION: i64 = 2;
 
 /// A store's failure: the file and what went wrong.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,6 +88,13 @@ CREATE TABLE IF NOT EXISTS wheels (
 CREATE INDEX IF NOT EXISTS wheels_by_vehicle ON wheels (vehicle);
 CREATE INDEX IF NOT EXISTS passages_by_station ON passages (station, wheel);
 CREATE INDEX IF NOT EXISTS wheels_by_p_cfr ON wheels (p_cfr DESC);
+-- One index per ranking order, ending in the ties' order: a page reads its rows in order
+-- and stops, instead of sorting the fleet (a dashboard asks often).
+CREATE INDEX IF NOT EXISTS wheels_rank_p_cfr ON wheels (p_cfr DESC, median_m DESC, wheel);
+CREATE INDEX IF NOT EXISTS wheels_rank_p_limit ON wheels (p_limit DESC, median_m DESC, wheel);
+CREATE INDEX IF NOT EXISTS wheels_rank_p_flat ON wheels (p_flat DESC, median_m DESC, wheel);
+CREATE INDEX IF NOT EXISTS wheels_rank_median ON wheels (median_m DESC, wheel);
+CREATE INDEX IF NOT EXISTS wheels_rank_last_seen ON wheels (last_seen DESC, wheel);
 CREATE TABLE IF NOT EXISTS station_factors (
     station TEXT PRIMARY KEY,
     factor REAL NOT NULL,
@@ -775,52 +783,66 @@ impl Store {
     /// match in all. Every value is a bound parameter; the ordering is one of five fixed
     /// clauses.
     pub fn ranked(&self, q: &RankQuery<'_>) -> Result<(Vec<Ranked>, usize), StoreError> {
-        let filter = "FROM wheels w WHERE w.p_flat >= ?1
-            AND (?2 IS NULL OR w.vehicle = ?2)
-            AND (?3 IS NULL OR EXISTS (SELECT 1 FROM passages p WHERE p.station = ?3 AND p.wheel = w.wheel))
-            AND (?4 IS NULL OR instr(w.alarms, ?4) > 0)";
+        // Only the filters given enter the query (each value a parameter): without any, a page
+        // is a walk along its order's index that reads only the rows it returns.
+        let mut clauses: Vec<&str> = Vec::new();
+        let mut values: Vec<rusqlite::types::Value> = Vec::new();
+        if q.min_p_flat > 0.0 {
+            clauses.push("w.p_flat >= ?");
+            values.push(q.min_p_flat.into());
+        }
+        if let Some(v) = q.vehicle {
+            clauses.push("w.vehicle = ?");
+            values.push(v.to_string().into());
+        }
+        if let Some(st) = q.station {
+            clauses.push(
+                "EXISTS (SELECT 1 FROM passages p WHERE p.station = ? AND p.wheel = w.wheel)",
+            );
+            values.push(st.to_string().into());
+        }
+        if let Some(a) = q.alarm {
+            clauses.push("instr(w.alarms, ?) > 0");
+            values.push(a.to_string().into());
+        }
+        let filter = if clauses.is_empty() {
+            "FROM wheels w".to_string()
+        } else {
+            format!("FROM wheels w WHERE {}", clauses.join(" AND "))
+        };
         let total: i64 = self
             .conn
             .query_row(
                 &format!("SELECT count(*) {filter}"),
-                params![q.min_p_flat, q.vehicle, q.station, q.alarm],
+                rusqlite::params_from_iter(values.iter()),
                 |r| r.get(0),
             )
             .map_err(|e| err(&self.path, e))?;
         let sql = format!(
-            "SELECT wheel, vehicle, p_flat, median_m, lo_m, hi_m, p_cfr, p_limit, depth_m, passages, stations, first_seen, last_seen, alarms, p_growing {filter} ORDER BY {}, wheel LIMIT ?5 OFFSET ?6",
+            "SELECT wheel, vehicle, p_flat, median_m, lo_m, hi_m, p_cfr, p_limit, depth_m, passages, stations, first_seen, last_seen, alarms, p_growing {filter} ORDER BY {}, wheel LIMIT ? OFFSET ?",
             q.order.sql()
         );
-        let rows = self.rows(
-            &sql,
-            params![
-                q.min_p_flat,
-                q.vehicle,
-                q.station,
-                q.alarm,
-                q.limit as i64,
-                q.offset as i64
-            ],
-            |r| {
-                Ok(Ranked {
-                    wheel: r.get(0)?,
-                    vehicle: r.get(1)?,
-                    p_flat: r.get(2)?,
-                    median: r.get(3)?,
-                    lo: r.get(4)?,
-                    hi: r.get(5)?,
-                    p_cfr: r.get(6)?,
-                    p_limit: r.get(7)?,
-                    depth: r.get(8)?,
-                    passages: r.get(9)?,
-                    stations: r.get(10)?,
-                    first_seen: r.get(11)?,
-                    last_seen: r.get(12)?,
-                    alarms: r.get(13)?,
-                    p_growing: r.get(14)?,
-                })
-            },
-        )?;
+        values.push((q.limit.min(i64::MAX as usize) as i64).into());
+        values.push((q.offset.min(i64::MAX as usize) as i64).into());
+        let rows = self.rows(&sql, rusqlite::params_from_iter(values.iter()), |r| {
+            Ok(Ranked {
+                wheel: r.get(0)?,
+                vehicle: r.get(1)?,
+                p_flat: r.get(2)?,
+                median: r.get(3)?,
+                lo: r.get(4)?,
+                hi: r.get(5)?,
+                p_cfr: r.get(6)?,
+                p_limit: r.get(7)?,
+                depth: r.get(8)?,
+                passages: r.get(9)?,
+                stations: r.get(10)?,
+                first_seen: r.get(11)?,
+                last_seen: r.get(12)?,
+                alarms: r.get(13)?,
+                p_growing: r.get(14)?,
+            })
+        })?;
         Ok((rows, total as usize))
     }
 }
@@ -853,4 +875,41 @@ fn passage_row(r: &rusqlite::Row<'_>) -> rusqlite::Result<Passage> {
         static_force: r.get(5)?,
         radius: r.get(6)?,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_store_of_schema_1_gains_the_ranking_indexes_when_opened_for_writing() {
+        let dir = std::env::temp_dir().join(format!("vtrack-store-migrate-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let db = dir.join("f.sqlite");
+        {
+            let s = Store::open(&db).unwrap();
+            s.conn
+                .execute_batch(
+                    "DROP INDEX wheels_rank_p_cfr; UPDATE meta SET value = '1' WHERE key = 'schema_version';",
+                )
+                .unwrap();
+        }
+        // A reader refuses the older schema, naming the way to migrate it.
+        let e = Store::open_read_only(&db).err().unwrap();
+        assert!(e.to_string().contains("migrate"), "{e}");
+        let s = Store::open(&db).unwrap();
+        assert_eq!(s.version().unwrap(), SCHEMA_VERSION);
+        let n: i64 = s
+            .conn
+            .query_row(
+                "SELECT count(*) FROM sqlite_master WHERE type = 'index' AND name = 'wheels_rank_p_cfr'",
+                [],
+                |r| r.get(0),
+            )
+            .unwrap();
+        assert_eq!(n, 1);
+        drop(s);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

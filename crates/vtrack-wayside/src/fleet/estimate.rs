@@ -840,7 +840,9 @@ impl Fitted {
                 .iter()
                 .zip(flat)
                 .map(|(l, m)| m * ((l.ln() - lim.ln()) / hcell + 0.5).clamp(0.0, 1.0))
-                .sum()
+                .sum::<f64>()
+                // A sum of probabilities may pass 1 by its last bit.
+                .clamp(0.0, 1.0)
         };
         let median = quantile(&self.lengths, flat, 0.5);
         let mut st: Vec<&str> = ps.iter().map(|p| p.station.as_str()).collect();
@@ -849,7 +851,7 @@ impl Fitted {
         Some(WheelEstimate {
             wheel: wheel.to_string(),
             p_flat,
-            p_growing: 1.0 - growth[0],
+            p_growing: (1.0 - growth[0]).clamp(0.0, 1.0),
             median,
             lo: quantile(&self.lengths, flat, 0.05),
             hi: quantile(&self.lengths, flat, 0.95),

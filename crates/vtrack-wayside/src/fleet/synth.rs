@@ -487,3 +487,60 @@ pub fn generate(spec: &FleetSpec, tables: &[StationTable]) -> Result<SynthFleet,
         stations,
     })
 }
+
+/// A fleet at scale for the benchmarks (not a test of accuracy: its truth is KAM's): `wheels`
+/// wheels (vehicles of eight) × `per` passages each at five stations over 90 days from
+/// `start_day` (days after 2026-01-01), one wheel in ten with a flat of 20–120 mm whose impact a
+/// zone sees three passages in four. Returns the records CSV and its number of rows.
+pub fn scale_records(wheels: usize, per: usize, start_day: f64) -> (String, usize) {
+    use std::fmt::Write as _;
+    let cal = vtrack_impact::Calibration::reference();
+    let flat_of = |w: usize| {
+        if w % 10 == 3 {
+            0.02 + 0.1 * ((w * 7919) % 1000) as f64 / 1000.0
+        } else {
+            0.0
+        }
+    };
+    let mut text = String::from(
+        "station,time,vehicle,axle,side,speed_kmh,peak_kn,static_kn,wheel_diameter_mm\n",
+    );
+    let mut n = 0usize;
+    for v in 0..wheels / 8 {
+        for k in 0..per {
+            let speed = 30.0 + 90.0 * (((v * 31 + k * 17) % 97) as f64 / 96.0);
+            let t = (20_454.0 + start_day) * DAY
+                + 90.0 * DAY * (((v * 13 + k * 7919) % 10_007) as f64 / 10_007.0);
+            let station = 1 + (v + k) % 5;
+            for w in 0..8 {
+                let id = v * 8 + w;
+                let l = flat_of(id);
+                let load = 60e3 + 50e3 * ((v % 11) as f64 / 10.0);
+                let dynamic = if l > 0.0 && (k + w) % 4 != 0 {
+                    cal.f_max(&vtrack_impact::ImpactInput {
+                        speed: speed / 3.6,
+                        flat_length: l,
+                        flat_depth: vtrack_impact::chord_depth(l, 0.46),
+                        wheel_radius: 0.46,
+                        static_load: load,
+                        psi: 0.0,
+                    })
+                } else {
+                    0.0
+                };
+                let rough = load * (0.02 + 0.01 * (((id * 37 + k * 11) % 100) as f64 / 50.0 - 1.0));
+                let _ = writeln!(
+                    text,
+                    "S{station},{},V{v:06},{},{},{speed:.2},{:.3},{:.3},920",
+                    crate::fleet::time::format(t),
+                    w / 2 + 1,
+                    if w % 2 == 0 { "L" } else { "R" },
+                    (load + rough + dynamic) * 1e-3,
+                    load * 1e-3
+                );
+                n += 1;
+            }
+        }
+    }
+    (text, n)
+}
