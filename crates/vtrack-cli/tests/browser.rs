@@ -8,27 +8,11 @@
 
 mod common;
 
-use common::{scratch, short_run};
+use common::{browser, scratch, short_run};
 use resvg::tiny_skia::Pixmap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn browser() -> Option<PathBuf> {
-    if let Ok(p) = std::env::var("VTRACK_CHROMIUM") {
-        return Some(PathBuf::from(p));
-    }
-    let path = std::env::var_os("PATH")?;
-    for name in ["chromium", "chromium-browser", "google-chrome"] {
-        for dir in std::env::split_paths(&path) {
-            let p = dir.join(name);
-            if p.is_file() {
-                return Some(p);
-            }
-        }
-    }
-    None
-}
 
 /// Runs headless Chromium with `extra` arguments on `page`; returns its standard output.
 /// Killed after 120 s.

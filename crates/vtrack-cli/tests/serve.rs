@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{ok, scratch, vtrack};
+use common::{browser, ok, scratch, vtrack};
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::path::{Path, PathBuf};
@@ -416,17 +416,6 @@ fn off_loopback_a_token_is_required() {
             }
         }
     }
-}
-
-fn browser() -> Option<PathBuf> {
-    if let Ok(p) = std::env::var("VTRACK_CHROMIUM") {
-        return Some(PathBuf::from(p));
-    }
-    let path = std::env::var_os("PATH")?;
-    ["chromium", "chromium-browser", "google-chrome"]
-        .iter()
-        .flat_map(|n| std::env::split_paths(&path).map(move |d| d.join(n)))
-        .find(|p| p.is_file())
 }
 
 /// The DOM Chromium renders of `url`, and what it logged (console messages included).

@@ -165,7 +165,10 @@ def test_the_examples_run(tmp_path):
 
 
 INTERRUPTED = """
-import time, vtrack
+import signal, time, vtrack
+# Python's own Ctrl-C handler, whatever this process inherited (a shell's background job
+# starts with SIGINT ignored, and Python then keeps ignoring it).
+signal.signal(signal.SIGINT, signal.default_int_handler)
 print("started", flush=True)
 t0 = time.time()
 try:
@@ -177,8 +180,7 @@ except KeyboardInterrupt:
 
 def test_ctrl_c_interrupts_a_run_cleanly():
     p = subprocess.Popen([sys.executable, "-c", INTERRUPTED], stdout=subprocess.PIPE, text=True)
-    # The signal once the run has begun: a fresh virtual environment's first import (numpy,
-    # pandas compiling their bytecode) can take longer than a fixed wait.
+    # The signal once the run has begun.
     assert p.stdout.readline() == "started\n"
     time.sleep(1.0)
     p.send_signal(signal.SIGINT)

@@ -52,3 +52,16 @@ pub fn short_run(d: &Path, out: &str, extra: &[&str]) {
     args.extend_from_slice(extra);
     ok(&vtrack(&args, d));
 }
+
+/// Headless Chromium: `$VTRACK_CHROMIUM`, or the first of chromium / chromium-browser /
+/// google-chrome on PATH.
+pub fn browser() -> Option<PathBuf> {
+    if let Ok(p) = std::env::var("VTRACK_CHROMIUM") {
+        return Some(PathBuf::from(p));
+    }
+    let path = std::env::var_os("PATH")?;
+    ["chromium", "chromium-browser", "google-chrome"]
+        .iter()
+        .flat_map(|n| std::env::split_paths(&path).map(move |d| d.join(n)))
+        .find(|p| p.is_file())
+}
