@@ -8,7 +8,7 @@
 
 mod common;
 
-use common::{browser, scratch, short_run};
+use common::{browser, scratch, short_run, CHROMIUM_FLAGS};
 use resvg::tiny_skia::Pixmap;
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -20,23 +20,11 @@ fn chromium(exe: &Path, profile: &Path, extra: &[String], page: &Path) -> String
     let mut cmd = Command::new(exe);
     // The flags this machine's closed network needs (no background connections), a fresh
     // profile, and a fixed device scale so that CSS pixels are screenshot pixels.
-    cmd.args([
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--disable-quic",
-        "--no-first-run",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        // Containers often have a small /dev/shm; Chromium then crashes on large pages.
-        "--disable-dev-shm-usage",
-        "--hide-scrollbars",
-        "--force-device-scale-factor=1",
-    ])
-    .arg(format!("--user-data-dir={}", profile.display()))
-    .args(extra)
-    .arg(format!("file://{}", page.display()));
+    cmd.args(CHROMIUM_FLAGS)
+        .args(["--hide-scrollbars", "--force-device-scale-factor=1"])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(extra)
+        .arg(format!("file://{}", page.display()));
     // To files, not pipes: the DOM dump is larger than a pipe's buffer and Chromium would
     // block writing it while this loop waits for it to exit.
     let (out_path, err_path) = (profile.with_extension("out"), profile.with_extension("err"));

@@ -35,6 +35,30 @@ fn records(from: usize, to: usize) -> String {
     t
 }
 
+/// `vtrack wayside ingest FILES --db f.sqlite --no-estimate` in `d`, which must succeed: its
+/// report.
+fn ingest(d: &Path, files: &[&str]) -> String {
+    let mut args = vec!["wayside", "ingest"];
+    args.extend_from_slice(files);
+    args.extend_from_slice(&["--db", "f.sqlite", "--no-estimate"]);
+    ok(&vtrack(&args, d))
+}
+
+/// The same ingest of one file as a process to watch or kill.
+fn ingest_command(d: &Path, file: &str) -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_vtrack"));
+    c.args([
+        "wayside",
+        "ingest",
+        file,
+        "--db",
+        "f.sqlite",
+        "--no-estimate",
+    ])
+    .current_dir(d);
+    c
+}
+
 fn status(db: &Path) -> (u64, u64) {
     let s = Store::open_read_only(db).unwrap().status().unwrap();
     (s.passages, s.events)
@@ -63,47 +87,16 @@ fn the_same_file_twice_or_overlapping_files_never_duplicate_a_passage() {
     let d = scratch("fleet-idem");
     std::fs::write(d.join("a.csv"), records(0, 1000)).unwrap();
     std::fs::write(d.join("b.csv"), records(500, 1500)).unwrap();
-    let out = ok(&vtrack(
-        &[
-            "wayside",
-            "ingest",
-            "a.csv",
-            "--db",
-            "f.sqlite",
-            "--no-estimate",
-        ],
-        &d,
-    ));
+    let out = ingest(&d, &["a.csv"]);
     assert!(out.contains("1000 passages added, 0 already"), "{out}");
     let once = content(&d.join("f.sqlite"));
-    let out = ok(&vtrack(
-        &[
-            "wayside",
-            "ingest",
-            "a.csv",
-            "--db",
-            "f.sqlite",
-            "--no-estimate",
-        ],
-        &d,
-    ));
+    let out = ingest(&d, &["a.csv"]);
     assert!(
         out.contains("0 passages added, 1000 already in the store"),
         "{out}"
     );
     assert_eq!(content(&d.join("f.sqlite")), once);
-    let out = ok(&vtrack(
-        &[
-            "wayside",
-            "ingest",
-            "b.csv",
-            "a.csv",
-            "--db",
-            "f.sqlite",
-            "--no-estimate",
-        ],
-        &d,
-    ));
+    let out = ingest(&d, &["b.csv", "a.csv"]);
     assert!(out.contains("500 passages added, 500 already"), "{out}");
     assert_eq!(status(&d.join("f.sqlite")).0, 1500);
 }
@@ -118,30 +111,11 @@ fn an_ingest_killed_with_sigkill_leaves_the_store_as_it_was_and_a_reader_never_s
     let d = scratch("fleet-kill");
     let db = d.join("f.sqlite");
     std::fs::write(d.join("base.csv"), records(0, 1000)).unwrap();
-    ok(&vtrack(
-        &[
-            "wayside",
-            "ingest",
-            "base.csv",
-            "--db",
-            "f.sqlite",
-            "--no-estimate",
-        ],
-        &d,
-    ));
+    ingest(&d, &["base.csv"]);
     let before = content(&db);
     // 600 000 more records: seconds of inserting in one transaction.
     std::fs::write(d.join("big.csv"), records(1000, 601_000)).unwrap();
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_vtrack"))
-        .args([
-            "wayside",
-            "ingest",
-            "big.csv",
-            "--db",
-            "f.sqlite",
-            "--no-estimate",
-        ])
-        .current_dir(&d)
+    let mut child = ingest_command(&d, "big.csv")
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
         .spawn()
@@ -172,17 +146,7 @@ fn an_ingest_killed_with_sigkill_leaves_the_store_as_it_was_and_a_reader_never_s
     drop(s);
     assert_eq!(content(&db), before);
     // The same ingest run to its end adds every passage: the kill left nothing behind.
-    let out = ok(&vtrack(
-        &[
-            "wayside",
-            "ingest",
-            "big.csv",
-            "--db",
-            "f.sqlite",
-            "--no-estimate",
-        ],
-        &d,
-    ));
+    let out = ingest(&d, &["big.csv"]);
     assert!(out.contains("600000 passages added, 0 already"), "{out}");
 }
 
@@ -191,28 +155,9 @@ fn a_reader_during_an_ingest_sees_the_store_before_or_after_it() {
     let d = scratch("fleet-reader");
     let db = d.join("f.sqlite");
     std::fs::write(d.join("base.csv"), records(0, 800)).unwrap();
-    ok(&vtrack(
-        &[
-            "wayside",
-            "ingest",
-            "base.csv",
-            "--db",
-            "f.sqlite",
-            "--no-estimate",
-        ],
-        &d,
-    ));
+    ingest(&d, &["base.csv"]);
     std::fs::write(d.join("more.csv"), records(800, 200_800)).unwrap();
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_vtrack"))
-        .args([
-            "wayside",
-            "ingest",
-            "more.csv",
-            "--db",
-            "f.sqlite",
-            "--no-estimate",
-        ])
-        .current_dir(&d)
+    let mut child = ingest_command(&d, "more.csv")
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
@@ -232,17 +177,7 @@ fn a_store_of_a_newer_schema_is_refused_untouched() {
     let d = scratch("fleet-newer");
     let db = d.join("f.sqlite");
     std::fs::write(d.join("a.csv"), records(0, 80)).unwrap();
-    ok(&vtrack(
-        &[
-            "wayside",
-            "ingest",
-            "a.csv",
-            "--db",
-            "f.sqlite",
-            "--no-estimate",
-        ],
-        &d,
-    ));
+    ingest(&d, &["a.csv"]);
     {
         let c = rusqlite::Connection::open(&db).unwrap();
         c.execute(
@@ -336,17 +271,7 @@ fn every_malformed_record_is_reported_by_line_and_kept_out() {
         t.push('\n');
     }
     std::fs::write(d.join("r.csv"), &t).unwrap();
-    let out = ok(&vtrack(
-        &[
-            "wayside",
-            "ingest",
-            "r.csv",
-            "--db",
-            "f.sqlite",
-            "--no-estimate",
-        ],
-        &d,
-    ));
+    let out = ingest(&d, &["r.csv"]);
     assert!(
         out.contains("24 rows, 16 passages added, 0 already in the store, 8 bad rows"),
         "{out}"

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{browser, ok, scratch, vtrack};
+use common::{browser, ok, scratch, vtrack, CHROMIUM_FLAGS};
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::path::{Path, PathBuf};
@@ -422,20 +422,8 @@ fn off_loopback_a_token_is_required() {
 fn dom(exe: &Path, profile: &Path, url: &str) -> (String, String) {
     let (out, err) = (profile.with_extension("out"), profile.with_extension("err"));
     let mut child = Command::new(exe)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--disable-dev-shm-usage",
-            "--enable-logging=stderr",
-            "--v=0",
-            "--dump-dom",
-        ])
+        .args(CHROMIUM_FLAGS)
+        .args(["--enable-logging=stderr", "--v=0", "--dump-dom"])
         .arg(format!("--user-data-dir={}", profile.display()))
         .arg(url)
         .stdout(Stdio::from(std::fs::File::create(&out).unwrap()))
