@@ -476,17 +476,38 @@ fn a_time_step_coarser_than_the_contact_resolves_is_warned_about() {
 }
 
 #[test]
-fn a_random_profile_too_costly_to_set_up_is_refused_naming_the_fields() {
-    // 20,000 components sampled every 0.125 mm over 21.7 m: 3.5e9 terms, a minute of set-up.
+fn a_random_profile_is_generated_fast_or_refused_for_memory_naming_the_field() {
+    // 20,000 components every 62.5 µm over 21.7 m: refused before issue 26 (4e9 terms of a
+    // sum of cosines); by inverse FFT it is a 2^19-point transform.
     let d = scratch("random");
     let set = "rail_geometry.random={spectrum=\"fra-4\", components=20000, wavelength_min=0.001}";
     let t0 = Instant::now();
     let o = vtrack(&args(&["run", "--out", "o", "--set", set], S), &d);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr_of(&o));
+    assert!(t0.elapsed() < Duration::from_secs(20));
+    // 3.8 km of λ_min/16 knots at 1 mm: 6.1e7 knots, beyond the 5e7 that memory allows.
+    let o = vtrack(
+        &args(
+            &[
+                "run",
+                "--out",
+                "o2",
+                "--set",
+                set,
+                "--set",
+                "track.bays=7000",
+                "--set",
+                "track.window.bays=40",
+            ],
+            S,
+        ),
+        &d,
+    );
     assert_eq!(o.status.code(), Some(2), "{}", stderr_of(&o));
     assert!(
-        stderr_of(&o).contains("rail_geometry.random.components"),
+        stderr_of(&o).contains("rail_geometry.random.wavelength_min")
+            && stderr_of(&o).contains("knots"),
         "{}",
         stderr_of(&o)
     );
-    assert!(t0.elapsed() < Duration::from_secs(10));
 }

@@ -218,18 +218,26 @@ fn a_run_writes_the_rail_profile_it_used() {
         .skip(1)
         .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
         .collect();
-    // In the band the generated PSD follows the target within a factor 10 on a 22 m rail;
-    // at twice the band's top wavenumber and beyond it is ≥ 40 dB below the band's floor.
+    // In the band the generated PSD follows the target: over the bins of 2–5 rad/m (about
+    // ten periodogram bins of a 22 m rail, 20 degrees of freedom) their mean within a factor
+    // 5 (a single bin of one periodogram is exponentially distributed: one in a hundred falls
+    // below a tenth of its mean, so a per-bin bound tests the seed, not the generator; seeds
+    // 1–7 give 0.41–2.5); at twice the band's top wavenumber and beyond it is ≥ 40 dB below
+    // the band's floor.
     let top = std::f64::consts::TAU; // λ_min = 1 m
     let floor = rows
         .iter()
         .filter(|r| r[4] == 1.0)
         .map(|r| r[3])
         .fold(f64::INFINITY, f64::min);
+    let mid: Vec<&Vec<f64>> = rows
+        .iter()
+        .filter(|r| r[4] == 1.0 && r[0] > 2.0 && r[0] < 5.0)
+        .collect();
+    assert!(mid.len() >= 8, "{} bins", mid.len());
+    let ratio = mid.iter().map(|r| r[2]).sum::<f64>() / mid.iter().map(|r| r[3]).sum::<f64>();
+    assert!(ratio > 0.2 && ratio < 5.0, "generated / target {ratio}");
     for r in &rows {
-        if r[4] == 1.0 && r[0] > 2.0 && r[0] < 5.0 {
-            assert!(r[2] / r[3] > 0.1 && r[2] / r[3] < 10.0, "{r:?}");
-        }
         if r[0] >= 2.0 * top {
             assert!(r[2] < 1e-4 * floor, "{r:?} vs floor {floor:e}");
         }

@@ -118,6 +118,8 @@ pub struct ContactPatch {
     /// under the patch that the element interpolation does not carry (see `evaluate`).
     shear_rigidity: f64,
     element_length: f64,
+    /// x along the track of the rail's first node (a travelling window's origin, else 0).
+    rail_origin: f64,
     /// Position of each point in its element (0..1) and its shear coefficient c_k (m/N).
     xi: Vec<f64>,
     shear_c: Vec<f64>,
@@ -212,6 +214,7 @@ impl ContactPatch {
             law,
             speed: 0.0,
             shear_parameter: 0.0,
+            rail_origin: 0.0,
             shear_rigidity: 0.0,
             element_length: 1.0,
             xi: vec![0.0; points],
@@ -250,6 +253,12 @@ impl ContactPatch {
     /// The rail's shear rigidity κGA (N) for the local shear deflection under the patch.
     pub fn set_shear_rigidity(&mut self, kga: f64) {
         self.shear_rigidity = kga;
+    }
+
+    /// Places the rail's first node at x along the track (a travelling window's origin): the
+    /// rail top is read at the track's x, the elements at x − origin.
+    pub fn set_rail_origin(&mut self, x: f64) {
+        self.rail_origin = x;
     }
 
     /// Uses the shear-deformable (Timoshenko) deflection interpolation of parameter φ.
@@ -347,7 +356,7 @@ impl ContactPatch {
             }
         }
         for k in self.lo..self.hi {
-            let x = x_wheel + self.s[k];
+            let x = x_wheel + self.s[k] - self.rail_origin;
             let e = ((x * inv_le).floor().max(0.0) as usize).min(elements - 1);
             self.elem[k] = e;
             self.xi[k] = x * inv_le - e as f64;

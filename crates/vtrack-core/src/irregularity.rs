@@ -215,6 +215,64 @@ pub fn generate(
         .collect()
 }
 
+/// A profile generated on a uniform grid by inverse FFT (issue 26): knots every `spacing` from
+/// 0 over `length`, values z and exact slopes dz/dx, in O(N log N) for N knots.
+///
+/// The spectral representation of [`generate`] with its lines on the FFT's uniform wavenumber
+/// grid Ω_k = k ΔΩ, ΔΩ = 2π / (N_fft h): z_j = Re Σ_k A_k e^{i φ_k} e^{2πi kj/N_fft}, and the
+/// slope the same sum with i Ω_k A_k (Shinozuka & Deodatis, Appl. Mech. Rev. 44, 1991, §4:
+/// the FFT form of the spectral representation). A_k² / 2 is the integral of S over the line's
+/// slice of the band (a 16-point midpoint rule in ln Ω), so the band's mean square is exact.
+/// The record N_fft h is at least the profile's length (the profile does not repeat along the
+/// track) and holds at least `components` lines in the band.
+pub fn generate_fft(
+    spectrum: IrregularitySpectrum,
+    band: (f64, f64),
+    length: f64,
+    spacing: f64,
+    components: usize,
+    seed: u64,
+) -> (Vec<f64>, Vec<f64>) {
+    use rustfft::{num_complex::Complex64, FftPlanner};
+    let (lambda_min, lambda_max) = band;
+    let (o1, o2) = (TAU / lambda_max, TAU / lambda_min);
+    let knots = (length / spacing).ceil() as usize + 1;
+    let for_lines = (components as f64 * TAU / ((o2 - o1) * spacing)).ceil() as usize;
+    let n = knots.max(for_lines).max(2).next_power_of_two();
+    let d_omega = TAU / (n as f64 * spacing);
+    let mut rng = SplitMix64::new(seed);
+    let mut zc = vec![Complex64::new(0.0, 0.0); n];
+    let mut mc = vec![Complex64::new(0.0, 0.0); n];
+    let k_lo = ((o1 / d_omega - 0.5).floor().max(1.0)) as usize;
+    let k_hi = ((o2 / d_omega + 0.5).ceil() as usize).min(n / 2 - 1);
+    for k in k_lo..=k_hi {
+        let omega = k as f64 * d_omega;
+        let (a, b) = (
+            (omega - 0.5 * d_omega).max(o1),
+            (omega + 0.5 * d_omega).min(o2),
+        );
+        let phase = TAU * rng.next_f64();
+        if b <= a {
+            continue;
+        }
+        let r = (b / a).ln();
+        let mut ms = 0.0;
+        for j in 0..16 {
+            let o = a * ((j as f64 + 0.5) / 16.0 * r).exp();
+            ms += spectrum.psd(o) * o * r / 16.0;
+        }
+        let c = Complex64::from_polar((2.0 * ms).sqrt(), phase);
+        zc[k] = c;
+        mc[k] = Complex64::new(0.0, omega) * c;
+    }
+    let fft = FftPlanner::new().plan_fft_inverse(n);
+    fft.process(&mut zc);
+    fft.process(&mut mc);
+    let z = zc[..knots].iter().map(|c| c.re).collect();
+    let m = mc[..knots].iter().map(|c| c.re).collect();
+    (z, m)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -290,6 +348,44 @@ mod tests {
         );
         // Measured: 92 dB now, 41 dB before.
         assert!(m_fd < 50.0, "the old interpolation: {m_fd:.1} dB");
+    }
+
+    /// The FFT profile has the band's mean square (the ISO 3095 case of issue 26 among them),
+    /// its slope is the derivative of its values, and it is reproducible by seed.
+    #[test]
+    fn fft_profile_has_the_band_rms_and_exact_slopes() {
+        for (spec, band, len, dx) in [
+            (
+                IrregularitySpectrum::Fra { class: 4 },
+                (1.0, 50.0),
+                2000.0,
+                1.0 / 16.0,
+            ),
+            (
+                IrregularitySpectrum::Iso3095Limit,
+                IrregularitySpectrum::Iso3095Limit.default_band(),
+                183.0,
+                IrregularitySpectrum::Iso3095Limit.default_band().0 / 16.0,
+            ),
+        ] {
+            let target = spec.mean_square(band.0, band.1).sqrt();
+            let (z, m) = generate_fft(spec, band, len, dx, 400, 7);
+            assert_eq!(z.len(), (len / dx).ceil() as usize + 1);
+            let p: Vec<[f64; 3]> = z.iter().map(|&v| [0.0, v, 0.0]).collect();
+            let got = rms(&p);
+            // Over many longest waves the sample RMS is within a few per cent of the target.
+            assert!(
+                (got / target - 1.0).abs() < 0.05,
+                "{spec:?}: RMS {got:e} vs {target:e}"
+            );
+            // Central differences of z against the exact slope, at a knot in the middle.
+            let i = z.len() / 2;
+            let fd = (z[i + 1] - z[i - 1]) / (2.0 * dx);
+            let scale = m.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            assert!((fd - m[i]).abs() < 0.05 * scale, "{fd} vs {}", m[i]);
+            let (z2, _) = generate_fft(spec, band, len, dx, 400, 7);
+            assert_eq!(z, z2);
+        }
     }
 
     #[test]

@@ -40,6 +40,7 @@ pub mod spectrum;
 pub mod tread;
 pub mod unevenness;
 pub mod vehicle;
+pub mod window;
 
 pub use config::{Config, ConfigError, Valid};
 pub use observer::{Flow, Observer, RunEnd, RunStart, Step};
@@ -54,7 +55,9 @@ impl Simulation {
     /// (MODEL.md §0): the model from `model::build`, the solver on top of it.
     pub fn new(cfg: &Valid) -> Result<Simulation, RunError> {
         let model = model::Model::build(cfg)?;
-        Simulation::from_model(model, model::solver_settings(cfg))
+        let mut sim = Simulation::from_model(model, model::solver_settings(cfg))?;
+        sim.set_window(cfg.config());
+        Ok(sim)
     }
 }
 

@@ -61,6 +61,12 @@ impl Lockstep {
     ) {
         assert!(sims.len() == self.class.len() && running.len() == sims.len());
         assert!(out.len() == sims.len());
+        // Travelling windows move on before the predictor (a move may change the operator).
+        for (i, sim) in sims.iter_mut().enumerate() {
+            if running[i] {
+                out[i] = sim.travel();
+            }
+        }
         let changed = (0..sims.len()).any(|i| {
             let known = if running[i] {
                 sims[i].operator_generation()
@@ -89,7 +95,7 @@ impl Lockstep {
             a = b;
         }
         for (i, sim) in sims.iter_mut().enumerate() {
-            if running[i] {
+            if running[i] && out[i].is_ok() {
                 out[i] = sim.correct();
             }
         }

@@ -28,8 +28,13 @@ pub struct Step<'a> {
     pub vehicle_displacement: [f64; 4],
     pub vehicle_velocity: [f64; 4],
     pub vehicle_acceleration: [f64; 4],
+    /// Pad and ballast force of each sleeper of the model: track sleeper `first_sleeper + j`
+    /// (a travelling window's; 0 without one).
     pub pad_forces: &'a [f64],
     pub ballast_forces: &'a [f64],
+    pub first_sleeper: usize,
+    /// Pad force of each sleeper of the model in the static state, or as it entered the window.
+    pub static_pad_forces: &'a [f64],
     pub newton_iterations: usize,
     /// The model and the state at this step (displacements, velocities).
     pub model: &'a Model,

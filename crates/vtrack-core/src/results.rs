@@ -134,6 +134,21 @@ pub struct Summary {
     /// the results are the same bits either way).
     #[serde(default)]
     pub lockstep_steps: usize,
+    /// The travelling track window of the run (absent without one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<WindowSummary>,
+}
+
+/// How a run's travelling window was laid out and moved ([`crate::window`]).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct WindowSummary {
+    pub bays: usize,
+    /// Least decay rate of the track over 20–2000 Hz, dB/m, and its frequency, Hz.
+    pub decay_db_per_m: f64,
+    pub design_frequency_hz: f64,
+    /// Bays the window moved on, and the moves that changed the operator (refactorised).
+    pub shifts: usize,
+    pub shift_refactorisations: usize,
 }
 
 /// One scalar of a run's summary, named once for every view of it (terminal table, report
@@ -433,11 +448,24 @@ pub struct RunResults {
     /// Times of the pad-force rows and, row-major, the pad force of every sleeper at them.
     pub pad_times: Vec<f64>,
     pub pad_forces: Vec<f64>,
+    /// Pad forces per row (the model's sleepers: the window's with a travelling window).
     pub sleeper_count: usize,
+    /// With a travelling window: the track sleeper of each row's first column (empty without).
+    pub pad_first_sleeper: Vec<usize>,
     pub spectrum_force: Spectrum,
     pub spectrum_acceleration: Spectrum,
     pub impact_spectrum_force: Spectrum,
     pub impact_spectrum_acceleration: Spectrum,
+}
+
+impl RunResults {
+    /// Pad force of track sleeper j at pad-table row i (None when the sleeper was outside the
+    /// travelling window then).
+    pub fn pad_force(&self, i: usize, j: usize) -> Option<f64> {
+        let ns = self.sleeper_count;
+        let first = self.pad_first_sleeper.get(i).copied().unwrap_or(0);
+        (j >= first && j < first + ns).then(|| self.pad_forces[i * ns + j - first])
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -532,7 +560,14 @@ pub struct ResultsCollector {
     keep_every: usize,
     merge_gap: f64,
     impact_window: f64,
+    /// x of every sleeper of the track.
     sleeper_x: Vec<f64>,
+    /// Sleepers of the model (the window's with a travelling window).
+    model_sleepers: usize,
+    window: Option<crate::window::WindowPlan>,
+    /// Track sleepers seen inside the model so far: [lo, hi).
+    seen: (usize, usize),
+    pad_first: Vec<usize>,
     spacing: f64,
     dofs: usize,
     contact_points: usize,
@@ -576,7 +611,16 @@ impl ResultsCollector {
         let steps = (cfg.simulation.duration / dt).round() as usize;
         let decimation = output_decimation(cfg);
         let block = steps.div_ceil(MAX_SPECTRUM_SAMPLES).max(1);
-        let ns = model.sleepers.len();
+        let window = crate::window::plan(cfg);
+        let nm = model.sleepers.len();
+        let sleeper_x: Vec<f64> = if window.is_some() {
+            (0..model.total_sleepers)
+                .map(|j| model.sleeper_position(j))
+                .collect()
+        } else {
+            model.sleeper_x.clone()
+        };
+        let ns = sleeper_x.len();
         let windows: Vec<ImpactWindow> = impact_windows(cfg, model)
             .into_iter()
             .map(|(wheel, defect, start, end)| ImpactWindow {
@@ -598,7 +642,7 @@ impl ResultsCollector {
         let keep_every = match record {
             Record::Thinned => all_rows
                 .div_ceil(MAX_KEPT_ROWS)
-                .max((all_rows * ns).div_ceil(MAX_KEPT_PAD_VALUES))
+                .max((all_rows * nm).div_ceil(MAX_KEPT_PAD_VALUES))
                 .max(1),
             _ => 1,
         };
@@ -615,7 +659,11 @@ impl ResultsCollector {
             keep_every,
             merge_gap: cfg.simulation.loss_merge_gap,
             impact_window: cfg.simulation.impact_window,
-            sleeper_x: model.sleeper_x.clone(),
+            sleeper_x,
+            model_sleepers: nm,
+            seen: (model.first_sleeper, model.first_sleeper),
+            pad_first: Vec::with_capacity(if window.is_some() { rows } else { 0 }),
+            window,
             spacing: model.sleeper_spacing,
             dofs: model.n,
             contact_points: cfg.contact.points,
@@ -623,7 +671,7 @@ impl ResultsCollector {
                 rows: Vec::with_capacity(rows),
             },
             pad_times: Vec::with_capacity(rows),
-            pad_rows: Vec::with_capacity(rows * ns),
+            pad_rows: Vec::with_capacity(rows * nm),
             force_samples: Vec::with_capacity(steps / block + 2),
             accel_samples: Vec::with_capacity(steps / block + 2),
             block,
@@ -670,7 +718,7 @@ impl ResultsCollector {
                 defect,
             })
             .collect();
-        let sleepers: Vec<SleeperPeak> = (0..self.sleeper_x.len())
+        let sleepers: Vec<SleeperPeak> = (self.seen.0..self.seen.1)
             .map(|j| SleeperPeak {
                 index: j,
                 x_m: self.sleeper_x[j],
@@ -780,13 +828,21 @@ impl ResultsCollector {
             refactorisations: stats.refactorisations,
             newton_loose_steps: stats.loose_steps,
             lockstep_steps: stats.lockstep_steps,
+            window: self.window.map(|p| WindowSummary {
+                bays: p.bays,
+                decay_db_per_m: p.decay_db_per_m,
+                design_frequency_hz: p.design_frequency_hz,
+                shifts: stats.window_shifts,
+                shift_refactorisations: stats.window_refactorisations,
+            }),
         };
         RunResults {
             summary,
             series: self.series,
             pad_times: self.pad_times,
             pad_forces: self.pad_rows,
-            sleeper_count: ns,
+            sleeper_count: self.model_sleepers,
+            pad_first_sleeper: self.pad_first,
             spectrum_force,
             spectrum_acceleration,
             impact_spectrum_force: isf,
@@ -839,8 +895,16 @@ impl Observer for ResultsCollector {
         self.steps_seen += 1;
         if s.index == 0 {
             self.static_force = f;
-            self.static_pad.copy_from_slice(s.pad_forces);
         }
+        // A sleeper's static force is its first: at the static state, or as it enters a
+        // travelling window (at its static equilibrium).
+        let (j0, j1) = (s.first_sleeper, s.first_sleeper + s.pad_forces.len());
+        if j1 > self.seen.1 {
+            let from = self.seen.1.max(j0);
+            self.static_pad[from..j1].copy_from_slice(&s.static_pad_forces[from - j0..]);
+            self.seen.1 = j1;
+        }
+        self.seen.0 = self.seen.0.min(j0);
         if f > self.peak.0 {
             self.peak = (f, t);
         }
@@ -871,12 +935,13 @@ impl Observer for ResultsCollector {
             self.losses
                 .push((self.loss_start, t, self.loss_x, self.loss_defect));
         }
-        for (j, &p) in s.pad_forces.iter().enumerate() {
-            if p > self.peak_pad[j].0 {
-                self.peak_pad[j] = (p, t);
+        for (j, (&p, &b)) in s.pad_forces.iter().zip(s.ballast_forces).enumerate() {
+            let k = j0 + j;
+            if p > self.peak_pad[k].0 {
+                self.peak_pad[k] = (p, t);
             }
-            if s.ballast_forces[j] > self.peak_ballast[j] {
-                self.peak_ballast[j] = s.ballast_forces[j];
+            if b > self.peak_ballast[k] {
+                self.peak_ballast[k] = b;
             }
         }
         for w in &mut self.windows {
@@ -885,7 +950,7 @@ impl Observer for ResultsCollector {
             }
             if !w.started {
                 w.started = true;
-                w.base.copy_from_slice(s.pad_forces);
+                w.base[j0..j1].copy_from_slice(s.pad_forces);
             }
             let fw = s.wheel_forces[w.wheel];
             if fw > w.peak {
@@ -893,7 +958,7 @@ impl Observer for ResultsCollector {
                 w.t_peak = t;
                 w.x_peak = s.wheel_position + w.offset;
             }
-            for (m, &p) in w.max.iter_mut().zip(s.pad_forces) {
+            for (m, &p) in w.max[j0..j1].iter_mut().zip(s.pad_forces) {
                 *m = m.max(p);
             }
         }
@@ -916,6 +981,9 @@ impl Observer for ResultsCollector {
             self.series.rows.push(series_row(s));
             self.pad_times.push(t);
             self.pad_rows.extend_from_slice(s.pad_forces);
+            if self.window.is_some() {
+                self.pad_first.push(j0);
+            }
         }
         Flow::Continue
     }

@@ -19,6 +19,8 @@ use std::fmt;
 
 pub use crate::newmark::Newmark;
 
+mod travel;
+
 pub use crate::model::SolverSettings;
 
 /// Why a run stopped early.
@@ -81,6 +83,9 @@ pub struct SolverStats {
     pub loose_steps: usize,
     /// Steps whose predictor was made in a sweep shared with other cases ([`crate::lockstep`]).
     pub lockstep_steps: usize,
+    /// Bays a travelling window moved on, and how many of those moves changed the operator.
+    pub window_shifts: usize,
+    pub window_refactorisations: usize,
 }
 
 const REBASE_LINKS: usize = 12;
@@ -145,12 +150,22 @@ pub struct Simulation {
     lu: DenseLu,
     pad_forces: Vec<f64>,
     ballast_forces: Vec<f64>,
+    /// Each sleeper's pad force in the static state, or as it entered a travelling window.
+    static_pad_forces: Vec<f64>,
     had_contact: Vec<bool>,
     wheel_forces: Vec<f64>,
     last_iterations: usize,
     stats: SolverStats,
     /// Monomial coefficients of the rail element's shape functions (for `reach_at`).
     shape: [[f64; 4]; 4],
+    /// The travelling window, when the track has one ([`crate::window`]).
+    window: Option<Box<Travel>>,
+}
+
+/// What a travelling window needs to build its next span: the configuration and its plan.
+struct Travel {
+    cfg: crate::config::Config,
+    plan: crate::window::WindowPlan,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -176,6 +191,7 @@ impl Simulation {
                     setup.points,
                 );
                 p.set_shear_parameter(model.shear_parameter);
+                p.set_rail_origin(model.rail_origin);
                 if model.shear_parameter > 0.0 {
                     // κGA = 12 EI / (φ L²).
                     let le = model.element_length;
@@ -235,6 +251,7 @@ impl Simulation {
             lu: DenseLu::with_capacity(64),
             pad_forces: vec![0.0; n_sleepers],
             ballast_forces: vec![0.0; n_sleepers],
+            static_pad_forces: vec![0.0; n_sleepers],
             had_contact: vec![true; n_wheels],
             wheel_forces: vec![0.0; n_wheels],
             last_iterations: 0,
@@ -245,6 +262,7 @@ impl Simulation {
             )
             .0,
             model,
+            window: None,
         };
         sim.solve_static()?;
         Ok(sim)
@@ -740,6 +758,7 @@ impl Simulation {
             self.wheel_forces[c] = self.contacts[c].total_force();
         }
         self.fill_support_forces();
+        self.static_pad_forces.copy_from_slice(&self.pad_forces);
         Ok(())
     }
 
@@ -751,8 +770,10 @@ impl Simulation {
         }
     }
 
-    /// Advances one time step.
+    /// Advances one time step (moving a travelling window on first when the wheels have
+    /// passed its centre).
     pub fn advance(&mut self) -> Result<(), RunError> {
+        self.travel()?;
         self.predict();
         self.correct()
     }
@@ -917,7 +938,7 @@ impl Simulation {
     #[inline(always)]
     fn reach_at(&self, c: usize, t: f64, u: &[f64]) -> f64 {
         let m = &self.model;
-        let x = self.wheel_position_at(t) + m.wheels[c].offset;
+        let x = self.wheel_position_at(t) + m.wheels[c].offset - m.rail_origin;
         let patch = &self.contacts[c];
         let half = 0.5 * (patch.points() - 1) as f64 * patch.spacing();
         let le = m.element_length;
@@ -1024,6 +1045,8 @@ impl Simulation {
             vehicle_acceleration: pick(&self.a),
             pad_forces: &self.pad_forces,
             ballast_forces: &self.ballast_forces,
+            first_sleeper: m.first_sleeper,
+            static_pad_forces: &self.static_pad_forces,
             newton_iterations: self.last_iterations,
             model: m,
             u: &self.u,

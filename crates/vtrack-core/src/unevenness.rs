@@ -10,6 +10,10 @@ pub struct HermiteProfile {
     x: Vec<f64>,
     z: Vec<f64>,
     m: Vec<f64>,
+    /// (first abscissa, spacing) of knots on a uniform grid, held without their abscissae
+    /// (then `x` is empty) and found by a division instead of a search: a generated random
+    /// profile, 16 bytes a knot, O(1) an evaluation.
+    uniform: Option<(f64, f64)>,
 }
 
 impl HermiteProfile {
@@ -25,7 +29,42 @@ impl HermiteProfile {
                 m[i] = (z[b] - z[a]) / (x[b] - x[a]);
             }
         }
-        Self { x, z, m }
+        Self {
+            x,
+            z,
+            m,
+            uniform: None,
+        }
+    }
+
+    /// Knots every `spacing` from `x0` with values z and slopes m.
+    pub fn uniform(x0: f64, spacing: f64, z: Vec<f64>, m: Vec<f64>) -> Self {
+        assert_eq!(z.len(), m.len());
+        assert!(spacing > 0.0);
+        Self {
+            x: Vec::new(),
+            z,
+            m,
+            uniform: Some((x0, spacing)),
+        }
+    }
+
+    /// Number of knots.
+    pub fn len(&self) -> usize {
+        self.z.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.z.is_empty()
+    }
+
+    /// Abscissa of knot i.
+    #[inline]
+    fn knot(&self, i: usize) -> f64 {
+        match self.uniform {
+            Some((x0, h)) => x0 + i as f64 * h,
+            None => self.x[i],
+        }
     }
 
     /// Through (x_i, z_i) with given slopes (x, z, dz/dx): a generated profile whose exact
@@ -35,31 +74,42 @@ impl HermiteProfile {
             x: points.iter().map(|p| p[0]).collect(),
             z: points.iter().map(|p| p[1]).collect(),
             m: points.iter().map(|p| p[2]).collect(),
+            uniform: None,
         }
     }
 
     /// The nodes with their slopes: (x, z, dz/dx).
     pub fn nodes(&self) -> Vec<[f64; 3]> {
-        (0..self.x.len())
-            .map(|i| [self.x[i], self.z[i], self.m[i]])
+        (0..self.z.len())
+            .map(|i| [self.knot(i), self.z[i], self.m[i]])
             .collect()
     }
 
     /// (z, dz/dx); outside the points the profile continues flat at the end values.
+    #[inline]
     pub fn eval(&self, xq: f64) -> (f64, f64) {
-        let n = self.x.len();
+        let n = self.z.len();
         if n == 0 {
             return (0.0, 0.0);
         }
-        if xq <= self.x[0] {
+        if xq <= self.knot(0) {
             return (self.z[0], 0.0);
         }
-        if xq >= self.x[n - 1] {
+        if xq >= self.knot(n - 1) {
             return (self.z[n - 1], 0.0);
         }
-        let i = self.x.partition_point(|&v| v <= xq) - 1;
-        let h = self.x[i + 1] - self.x[i];
-        let t = (xq - self.x[i]) / h;
+        let (i, h, t) = match self.uniform {
+            Some((x0, h)) => {
+                let u = (xq - x0) / h;
+                let i = (u.floor() as usize).min(n - 2);
+                (i, h, u - i as f64)
+            }
+            None => {
+                let i = self.x.partition_point(|&v| v <= xq) - 1;
+                let h = self.x[i + 1] - self.x[i];
+                (i, h, (xq - self.x[i]) / h)
+            }
+        };
         let (v, d) = cubic_hermite(
             t,
             self.z[i],
@@ -72,10 +122,10 @@ impl HermiteProfile {
 
     /// Upper bound of the interpolant: |H10|, |H11| ≤ 4/27 on [0, 1].
     pub fn max_bound(&self) -> f64 {
-        let n = self.x.len();
+        let n = self.z.len();
         let mut b = self.z.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         for i in 0..n.saturating_sub(1) {
-            let h = self.x[i + 1] - self.x[i];
+            let h = self.knot(i + 1) - self.knot(i);
             let v = self.z[i].max(self.z[i + 1])
                 + 4.0 / 27.0 * h * (self.m[i].abs() + self.m[i + 1].abs());
             b = b.max(v);

@@ -125,12 +125,20 @@ pub fn timeseries_table(r: &RunResults) -> Table {
     Table::from_rows(SERIES_COLUMNS, &r.series.rows)
 }
 
-/// Pad force of every sleeper at the pad-table times: `time_s`, `sleeper_J_n`.
+/// Pad force of every sleeper at the pad-table times: `time_s`, `sleeper_J_n`; with a
+/// travelling window `time_s`, `first_sleeper`, `seat_K_n` (seat K is the track sleeper
+/// first_sleeper + K of that row).
 pub fn pad_table(r: &RunResults) -> Table {
     let ns = r.sleeper_count;
     let mut names = vec!["time_s".to_string()];
-    names.extend((0..ns).map(|j| format!("sleeper_{j}_n")));
     let mut columns = vec![r.pad_times.clone()];
+    if r.pad_first_sleeper.is_empty() {
+        names.extend((0..ns).map(|j| format!("sleeper_{j}_n")));
+    } else {
+        names.push(WINDOW_FIRST_COLUMN.into());
+        names.extend((0..ns).map(|j| format!("seat_{j}_n")));
+        columns.push(r.pad_first_sleeper.iter().map(|&j| j as f64).collect());
+    }
     columns.extend((0..ns).map(|j| {
         (0..r.pad_times.len())
             .map(|i| r.pad_forces[i * ns + j])
@@ -138,6 +146,9 @@ pub fn pad_table(r: &RunResults) -> Table {
     }));
     Table { names, columns }
 }
+
+/// The column of a travelling window's pad table that names each row's first sleeper.
+pub const WINDOW_FIRST_COLUMN: &str = "first_sleeper";
 
 pub fn sleepers_csv(r: &RunResults) -> String {
     let mut s = String::from(
@@ -440,14 +451,19 @@ pub fn read_run(dir: &Path) -> Result<(RunResults, String), Error> {
         .map(|i| std::array::from_fn(|j| cols[j][i]))
         .collect();
     let pads = read_table(dir, "pad_forces")?;
-    let ns = pads.names.len().saturating_sub(1);
     let pad_times = pads
         .column("time_s")
         .map(<[f64]>::to_vec)
         .unwrap_or_default();
+    let pad_first_sleeper: Vec<usize> = pads
+        .column(WINDOW_FIRST_COLUMN)
+        .map(|c| c.iter().map(|&j| j as usize).collect())
+        .unwrap_or_default();
+    let skip = if pad_first_sleeper.is_empty() { 1 } else { 2 };
+    let ns = pads.names.len().saturating_sub(skip);
     let mut pad_forces = Vec::with_capacity(pad_times.len() * ns);
     for i in 0..pad_times.len() {
-        pad_forces.extend(pads.columns[1..].iter().map(|c| c[i]));
+        pad_forces.extend(pads.columns[skip..].iter().map(|c| c[i]));
     }
     let (spectrum_force, spectrum_acceleration) = read_spectra(dir, "spectrum.csv")?;
     let (impact_spectrum_force, impact_spectrum_acceleration) =
@@ -459,6 +475,7 @@ pub fn read_run(dir: &Path) -> Result<(RunResults, String), Error> {
             pad_times,
             pad_forces,
             sleeper_count: ns,
+            pad_first_sleeper,
             spectrum_force,
             spectrum_acceleration,
             impact_spectrum_force,

@@ -128,6 +128,8 @@ pub struct TableStream {
     /// (file name, sink) of the series and then the pad tables.
     series: Vec<(String, Sink)>,
     pads: Vec<(String, Sink)>,
+    /// The pad table has a travelling window's layout (`first_sleeper`, seats).
+    travelling: bool,
     pad_row: Vec<f64>,
     rows: usize,
     error: Option<Error>,
@@ -151,6 +153,7 @@ impl TableStream {
             series: vec![],
             pads: vec![],
             pad_row: vec![],
+            travelling: false,
             rows: 0,
             error: None,
         }
@@ -180,10 +183,17 @@ impl TableStream {
         self.error.as_ref()
     }
 
-    fn open(&mut self, sleepers: usize) -> Result<(), Error> {
+    fn open(&mut self, sleepers: usize, travelling: bool) -> Result<(), Error> {
         let series: Vec<String> = SERIES_COLUMNS.iter().map(|s| s.to_string()).collect();
+        // The layout of `run_dir::pad_table`.
         let mut pads = vec!["time_s".to_string()];
-        pads.extend((0..sleepers).map(|j| format!("sleeper_{j}_n")));
+        if travelling {
+            pads.push(crate::run_dir::WINDOW_FIRST_COLUMN.into());
+            pads.extend((0..sleepers).map(|j| format!("seat_{j}_n")));
+        } else {
+            pads.extend((0..sleepers).map(|j| format!("sleeper_{j}_n")));
+        }
+        self.travelling = travelling;
         for (stem, names, out) in [
             ("timeseries", &series, &mut self.series),
             ("pad_forces", &pads, &mut self.pads),
@@ -198,7 +208,7 @@ impl TableStream {
                 out.push((name, sink));
             }
         }
-        self.pad_row = vec![0.0; sleepers + 1];
+        self.pad_row = vec![0.0; sleepers + 1 + usize::from(travelling)];
         Ok(())
     }
 
@@ -209,7 +219,12 @@ impl TableStream {
                 .map_err(|e| Error::write(self.dir.join(&*name), e))?;
         }
         self.pad_row[0] = s.time;
-        self.pad_row[1..].copy_from_slice(s.pad_forces);
+        if self.travelling {
+            self.pad_row[1] = s.first_sleeper as f64;
+            self.pad_row[2..].copy_from_slice(s.pad_forces);
+        } else {
+            self.pad_row[1..].copy_from_slice(s.pad_forces);
+        }
         for (name, sink) in &mut self.pads {
             sink.push(&self.pad_row)
                 .map_err(|e| Error::write(self.dir.join(&*name), e))?;
@@ -234,7 +249,7 @@ impl TableStream {
 
 impl Observer for TableStream {
     fn start(&mut self, run: &RunStart<'_>) {
-        if let Err(e) = self.open(run.model.sleepers.len()) {
+        if let Err(e) = self.open(run.model.sleepers.len(), run.model.travelling) {
             self.error = Some(e);
         }
     }

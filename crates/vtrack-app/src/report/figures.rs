@@ -97,8 +97,8 @@ pub fn figures(r: &RunResults) -> Vec<(&'static str, Figure)> {
     ));
 
     // Pad forces of the sleepers around the impact.
-    let ns = r.sleeper_count;
-    if ns > 0 {
+    let ns = s.sleepers.last().map_or(0, |p| p.index + 1);
+    if ns > 0 && r.sleeper_count > 0 {
         let near = s.largest_impact().map_or(ns / 2, |i| i.nearest_sleeper);
         let mut f = Figure::new(
             "Force through the pads into the sleepers around the largest impact",
@@ -106,11 +106,12 @@ pub fn figures(r: &RunResults) -> Vec<(&'static str, Figure)> {
             "pad force, kN",
         );
         for j in near.saturating_sub(3)..=(near + 3).min(ns - 1) {
-            let col: Vec<f64> = (0..r.pad_times.len())
-                .map(|i| r.pad_forces[i * ns + j])
-                .collect();
+            // The rows where the sleeper was in the model (all of them without a window).
+            let (times, col): (Vec<f64>, Vec<f64>) = (0..r.pad_times.len())
+                .filter_map(|i| r.pad_force(i, j).map(|f| (r.pad_times[i], f)))
+                .unzip();
             let (x, y) = window(
-                &r.pad_times,
+                &times,
                 &col,
                 tc - 2.0 * ZOOM,
                 tc + 2.0 * ZOOM,

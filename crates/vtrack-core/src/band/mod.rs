@@ -49,6 +49,11 @@ impl SymBand {
         self.n
     }
 
+    /// Whether `other` holds the same matrix, bit for bit.
+    pub fn same_bits(&self, other: &SymBand) -> bool {
+        self.n == other.n && self.b == other.b && same_bits(&self.data, &other.data)
+    }
+
     pub fn half_bandwidth(&self) -> usize {
         self.b
     }

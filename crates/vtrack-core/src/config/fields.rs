@@ -204,7 +204,9 @@ pub const FIELDS: &[Field] = &[
     Field::new("track.lumped.mass", "kg", Range::Real(Bound::Open(0.0), Bound::Closed(1e5)), "lumped track mass (est. 250 kg)"),
     Field::new("track.lumped.stiffness", "N/m", Range::Real(Bound::Open(0.0), Bound::Closed(1e11)), "lumped track stiffness (est. 6.7e7 N/m, the reference track's static stiffness)"),
     Field::new("track.lumped.damping", "N s/m", Range::Real(Bound::Closed(0.0), Bound::Closed(1e8)), "lumped track damping (est.)"),
-    Field::new("track.bays", "-", Range::Count(7, 2000), "number of sleeper bays (sleepers = bays + 1); for rigid/lumped tracks only the rail length"),
+    Field::new("track.bays", "-", Range::Count(7, 1_000_000), "number of sleeper bays (sleepers = bays + 1); for rigid/lumped tracks only the rail length; above 2000 only with track.window"),
+    Field::new("track.window.bays", "-", Range::Count(12, 2000), "bays of the travelling window (omit: sized from the track decay rate by attenuation_db)"),
+    Field::new("track.window.attenuation_db", "dB", Range::Real(Bound::Closed(10.0), Bound::Closed(120.0)), "decay of a wave from the wheel to a window end and back that sizes the default window"),
     Field::new("track.sleeper_spacing", "m", Range::Real(Bound::Closed(0.2), Bound::Closed(1.5)), "sleeper spacing (seed: 0.5435 m = 1840 sleepers/km)"),
     Field::new("track.pads", "-", Range::Choice(&["fastened", "one-sided"]), "pad law: fastened (two-sided) or one-sided everywhere"),
     Field::new("track.pad_stiffness", "N/m", Range::Real(Bound::Open(0.0), Bound::Closed(1e11)), "rail pad stiffness per rail seat (est.)"),
@@ -255,7 +257,7 @@ pub const FIELDS: &[Field] = &[
         .relation("< rail_geometry.random.wavelength_max"),
     Field::new("rail_geometry.random.wavelength_max", "m", Range::Real(Bound::Closed(1e-3), Bound::Closed(200.0)), "longest wavelength of the profile (omit for the spectrum's own band)")
         .relation("> rail_geometry.random.wavelength_min"),
-    Field::new("rail_geometry.random.components", "-", Range::Count(10, 20000), "number of harmonic components of the profile"),
+    Field::new("rail_geometry.random.components", "-", Range::Count(10, 20000), "least number of spectral lines of the profile in its band (the inverse-FFT grid along the whole track may hold more)"),
 ];
 
 /// Looks up a field by its dotted path; a path into a list item (`wheel.defects[2].length`)
@@ -282,6 +284,7 @@ pub const SECTIONS: &[(&str, &str)] = &[
     ("track.winkler", "continuous viscoelastic foundation (track.model = \"winkler\")"),
     ("track.midspan_contact", "one-sided rail-roadbed contact at mid-bay (seed)"),
     ("track.fastening", "clip fastening {clip_preload [N], clip_stiffness [N/m]} per rail seat: rail lifts off the pad only beyond the preload (omit: pads fastened two-sided)"),
+    ("track.window", "a finite-element span of the track that travels with the vehicle {bays, attenuation_db [dB]} (omit: the whole track is the model)"),
     ("track.ballast_shear", "shear coupling of neighbouring ballast masses {stiffness [N/m], damping [N s/m]} (Zhai et al. 2004: 7.84e7, 8.0e4); widens the band (about 5x slower per step)"),
     ("contact", "wheel-rail contact (MODEL.md §6)"),
     ("rail_geometry", "rail-top unevenness and defects (MODEL.md §5)"),
@@ -312,6 +315,10 @@ mod tests {
         c.track.ballast_shear = Some(BallastShear {
             stiffness: 7.84e7,
             damping: 8e4,
+        });
+        c.track.window = Some(TrackWindow {
+            bays: Some(40),
+            attenuation_db: 40.0,
         });
         c.rail_geometry.csv = Some("rail.csv".into());
         c.rail_geometry.random = Some(RandomIrregularity {

@@ -440,6 +440,32 @@ pub struct Track {
     pub fastening: Option<Fastening>,
     /// Shear coupling of neighbouring ballast masses (omit: uncoupled).
     pub ballast_shear: Option<BallastShear>,
+    /// A finite-element span that travels with the vehicle along the `bays` of the track
+    /// (omit: the whole track is the model). See [`crate::window`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<TrackWindow>,
+}
+
+/// The travelling track window (issue 26): the FE model spans `bays` bays around the wheels
+/// and moves one bay at a time with them along the whole track; its ends absorb the waves
+/// that reach them (see [`crate::window`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrackWindow {
+    /// Bays of the window (omit: the shortest in which a wave leaving the wheel has decayed by
+    /// `attenuation_db` when it comes back from a window end).
+    pub bays: Option<usize>,
+    /// Round-trip attenuation that sizes the default window, dB.
+    pub attenuation_db: f64,
+}
+
+impl Default for TrackWindow {
+    fn default() -> Self {
+        Self {
+            bays: None,
+            attenuation_db: 40.0,
+        }
+    }
 }
 
 /// A rail fastening whose clips press the rail onto its pad with a toe load: the pad is
@@ -481,6 +507,7 @@ impl Default for Track {
             midspan_contact: MidspanContact::default(),
             fastening: None,
             ballast_shear: None,
+            window: None,
         }
     }
 }
@@ -634,7 +661,7 @@ pub struct RandomIrregularity {
     pub wavelength_min: Option<f64>,
     #[serde(default)]
     pub wavelength_max: Option<f64>,
-    /// Number of cosine components.
+    /// Least number of spectral lines in the band (the inverse-FFT grid may hold more).
     #[serde(default = "default_components")]
     pub components: usize,
 }

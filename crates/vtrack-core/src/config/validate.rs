@@ -12,10 +12,9 @@ use super::*;
 /// Most points of a profile given as points (unevenness, initial deformation, measured tread).
 pub const MAX_POINTS: usize = 1_000_000;
 
-/// Most samples of a random irregularity profile (λ_min/8 apart over the rail).
-const RANDOM_PROFILE_MAX_SAMPLES: f64 = 2e6;
-/// Most sample × component terms of a random profile (its set-up cost, about a second).
-const RANDOM_PROFILE_MAX_TERMS: f64 = 1e8;
+/// Most knots of a random irregularity profile (λ_min/16 apart along the track): what memory
+/// allows (16 bytes a knot held, about 80 while the FFT generates it: 4 GB at this bound).
+const RANDOM_PROFILE_MAX_SAMPLES: f64 = 5e7;
 
 /// A configuration that passed [`Config::validate`]: the only input the model builder and the
 /// run entry accept, so no unchecked value reaches the physics.
@@ -141,6 +140,9 @@ impl Checker {
         }
     }
 }
+
+/// Largest track without a travelling window (a step costs ~5 ms at 2000 bays).
+pub const MAX_BAYS_WITHOUT_WINDOW: usize = 2000;
 
 impl Checker {
     /// Every numeric leaf of the configuration against its range in the field table.
@@ -403,6 +405,39 @@ impl Config {
             }
         }
 
+        match &t.window {
+            None if t.bays > MAX_BAYS_WITHOUT_WINDOW => c.push(
+                "track.bays",
+                t.bays.to_string(),
+                format!("at most {MAX_BAYS_WITHOUT_WINDOW} without track.window"),
+                Some(
+                    "a step costs in proportion to the track: set track.window for a long track"
+                        .into(),
+                ),
+            ),
+            None => {}
+            Some(w) => {
+                if t.model != TrackModel::Discrete {
+                    c.push(
+                        "track.window",
+                        "set".into(),
+                        "absent unless track.model = \"discrete\"".into(),
+                        Some("only the discretely supported track has bays to travel".into()),
+                    );
+                }
+                if let Some(b) = w.bays {
+                    if b > t.bays {
+                        c.push(
+                            "track.window.bays",
+                            b.to_string(),
+                            format!("at most track.bays = {}", t.bays),
+                            None,
+                        );
+                    }
+                }
+            }
+        }
+
         let k = &self.contact;
         if let Some(l) = k.window_length {
             if l.is_finite() && l < self.longest_flat() {
@@ -477,40 +512,23 @@ impl Config {
                     None,
                 );
             } else if lo.is_finite() && lo > 0.0 && self.track_length().is_finite() {
-                // The profile is sampled every λ_min/8 over the rail, each sample a sum over
-                // the components: bound the set-up work (1e8 terms is about a second).
-                let samples = (self.track_length() / (lo / 8.0)).ceil() + 1.0;
-                let terms = samples * r.components as f64;
+                // The profile has a knot every λ_min/16 along the track (see
+                // `irregularity::generate_fft`): bound its memory.
+                let per_wave = crate::irregularity::SAMPLES_PER_SHORTEST_WAVE;
+                let samples = (self.track_length() / (lo / per_wave)).ceil() + 1.0;
                 if samples > RANDOM_PROFILE_MAX_SAMPLES {
                     c.push(
                         "rail_geometry.random.wavelength_min",
                         fmt_num(lo),
                         format!(
-                            "at least {} m on this {} m rail",
-                            fmt_num(8.0 * self.track_length() / RANDOM_PROFILE_MAX_SAMPLES),
+                            "at least {} m on this {} m track",
+                            fmt_num(per_wave * self.track_length() / RANDOM_PROFILE_MAX_SAMPLES),
                             fmt_num(self.track_length())
                         ),
                         Some(format!(
-                            "{} samples of the profile; at most {}",
+                            "{} knots of the profile (λ_min/16 apart, 16 bytes each, about 80 while generated); at most {}",
                             fmt_num(samples),
                             fmt_num(RANDOM_PROFILE_MAX_SAMPLES)
-                        )),
-                    );
-                } else if terms > RANDOM_PROFILE_MAX_TERMS {
-                    c.push(
-                        "rail_geometry.random.components",
-                        r.components.to_string(),
-                        format!(
-                            "at most {} with wavelength_min = {} m on this rail",
-                            (RANDOM_PROFILE_MAX_TERMS / samples).floor(),
-                            fmt_num(lo)
-                        ),
-                        Some(format!(
-                            "{} samples x {} components = {} terms; at most {}",
-                            fmt_num(samples),
-                            r.components,
-                            fmt_num(terms),
-                            fmt_num(RANDOM_PROFILE_MAX_TERMS)
                         )),
                     );
                 }

@@ -17,6 +17,16 @@ use crate::unevenness::{CosineDip, HermiteProfile, RailTop, RampStep};
 use crate::vehicle::{Suspension, VehicleLayout, WheelSeat};
 use std::fmt;
 
+/// Which bays of the track a model spans: all of them, or a travelling window's (whose ends
+/// then carry the absorbing dashpots of [`crate::window`] instead of the end hold).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Span {
+    pub first_bay: usize,
+    pub bays: usize,
+    /// Vertical and rotational end dashpots of a window, N s/m and N m s/rad.
+    pub end_damping: Option<[f64; 2]>,
+}
+
 /// Stiffness of the ties of a point track, N/m.
 const POINT_TRACK_TIE: f64 = 1e14;
 
@@ -92,18 +102,47 @@ fn contact_setup(cfg: &Config) -> (ContactSetup, Friction) {
 }
 
 impl Model {
-    /// Builds the model of a validated configuration.
+    /// Builds the model of a validated configuration: the whole track, or with `track.window`
+    /// the window around the wheels at t = 0.
     pub fn build(cfg: &Valid) -> Result<Model, BuildError> {
         let cfg = cfg.config();
         if matches!(cfg.track.model, TrackModel::Rigid | TrackModel::Lumped) {
             return Ok(Self::build_point_track(cfg));
         }
+        let span = match crate::window::plan(cfg) {
+            None => Span {
+                first_bay: 0,
+                bays: cfg.track.bays,
+                end_damping: None,
+            },
+            Some(p) => Span {
+                first_bay: crate::window::first_bay(
+                    cfg,
+                    p.bays,
+                    cfg.start_position() - 0.5 * cfg.vehicle_span(),
+                ),
+                bays: p.bays,
+                end_damping: Some(p.end_damping),
+            },
+        };
+        Self::build_span(cfg, span, None)
+    }
+
+    /// Builds bays `span.first_bay ..` of the track (all of them without a window), with the
+    /// rail top given (a window's next span reuses it) or built from the configuration.
+    pub(crate) fn build_span(
+        cfg: &Config,
+        span: Span,
+        rail_top: Option<RailTop>,
+    ) -> Result<Model, BuildError> {
         let t = &cfg.track;
         let sec = cfg.rail.section();
         let ne_bay = cfg.rail.elements_per_bay;
         let a = t.sleeper_spacing;
         let le = a / ne_bay as f64;
-        let n_el = t.bays * ne_bay;
+        let n_el = span.bays * ne_bay;
+        // Absolute node number of the span's first node.
+        let node0 = span.first_bay * ne_bay;
         let n_nodes = n_el + 1;
         let g = cfg.simulation.gravity;
 
@@ -111,7 +150,7 @@ impl Model {
         let mut next = 0usize;
         let mut rail_w = Vec::with_capacity(n_nodes);
         let mut rail_theta = Vec::with_capacity(n_nodes);
-        let mut sleepers = Vec::with_capacity(t.bays + 1);
+        let mut sleepers = Vec::with_capacity(span.bays + 1);
         // A Winkler track is the rail alone on its foundation: no sleeper blocks.
         let winkler = t.model == TrackModel::Winkler;
         for i in 0..n_nodes {
@@ -215,7 +254,7 @@ impl Model {
         let mut initial_shape = vec![0.0; n];
         if let Some(p) = &w0 {
             for i in 0..n_nodes {
-                let (w, dw) = p.eval(i as f64 * le);
+                let (w, dw) = p.eval((node0 + i) as f64 * le);
                 initial_shape[rail_w[i]] = w;
                 initial_shape[rail_theta[i]] = dw;
             }
@@ -240,9 +279,12 @@ impl Model {
         let mut sleeper_x = Vec::new();
         for (j, sd) in sleepers.iter().enumerate() {
             let node = j * ne_bay;
-            let x = node as f64 * le;
+            let x = (node0 + node) as f64 * le;
             sleeper_x.push(x);
-            let ov = t.sleeper_overrides.iter().rfind(|o| o.index == j);
+            let ov = t
+                .sleeper_overrides
+                .iter()
+                .rfind(|o| o.index == span.first_bay + j);
             let pad_gap = ov.map_or(0.0, |o| o.pad_gap);
             let ballast_gap = ov.map_or(0.0, |o| o.ballast_gap);
             let kp = ov.and_then(|o| o.pad_stiffness).unwrap_or(t.pad_stiffness);
@@ -330,7 +372,7 @@ impl Model {
             }
         }
         if let Some(bs) = &t.ballast_shear {
-            for j in 0..t.bays {
+            for j in 0..span.bays {
                 let terms = [(sleepers[j].ballast, 1.0), (sleepers[j + 1].ballast, -1.0)];
                 two_sided.push(Link::spring(
                     LinkKind::Subgrade(j),
@@ -342,7 +384,7 @@ impl Model {
         }
         let mc = &t.midspan_contact;
         if mc.enabled && ne_bay >= 2 {
-            for j in 0..t.bays {
+            for j in 0..span.bays {
                 let node = j * ne_bay + ne_bay / 2;
                 one_sided.push(Link {
                     kind: LinkKind::Midspan(j),
@@ -358,40 +400,29 @@ impl Model {
             }
         }
 
+        if let Some([cw, ct]) = span.end_damping {
+            // Absorbing window ends (crate::window): dashpots on w and θ of both end nodes.
+            let last = n_el;
+            for (d, c) in [
+                (rail_w[0], cw),
+                (rail_theta[0], ct),
+                (rail_w[last], cw),
+                (rail_theta[last], ct),
+            ] {
+                two_sided.push(Link::spring(LinkKind::End, &[(d, 1.0)], 0.0, c));
+            }
+        }
         add_vehicle(&layout, &vehicle_dofs, &mut mass, &mut load, &mut two_sided);
         for l in &two_sided {
             l.assemble(&mut stiffness, &mut damping, &mut load);
         }
 
         let wheels = rail_wheels(cfg, &layout, &vehicle_dofs);
-        let (rail_top_grid_points, dips, steps) = rail_geometry(cfg);
-        let mut rail_top_grid = rail_top_grid_points;
-        // The contact sees the rail top w0 + ΔZ; merge the two gridded shapes on the union of
-        // their abscissae (both are Hermite interpolants, so sampling at the union is exact at
-        // the nodes and close between them).
-        if let Some(p) = &w0 {
-            let mut xs: Vec<f64> = rail_top_grid
-                .iter()
-                .map(|p| p[0])
-                .chain(cfg.rail.initial_deformation.iter().map(|p| p[0]))
-                .collect();
-            xs.sort_by(f64::total_cmp);
-            xs.dedup();
-            let dz =
-                (!rail_top_grid.is_empty()).then(|| HermiteProfile::with_slopes(&rail_top_grid));
-            rail_top_grid = xs
-                .iter()
-                .map(|&x| {
-                    let (a, b) = (p.eval(x), dz.as_ref().map_or((0.0, 0.0), |d| d.eval(x)));
-                    [x, a.0 + b.0, a.1 + b.1]
-                })
-                .collect();
-        }
-        let rail_top = RailTop::with_steps(
-            (!rail_top_grid.is_empty()).then(|| HermiteProfile::with_slopes(&rail_top_grid)),
-            dips,
-            steps,
-        );
+        let rail_top = match rail_top {
+            Some(r) => r,
+            None => rail_top_of(cfg, w0.as_ref()),
+        };
+        let total_sleepers = if winkler { 0 } else { t.bays + 1 };
 
         let mut model = Model {
             n,
@@ -400,6 +431,10 @@ impl Model {
             shear_parameter: phi,
             elements_per_bay: ne_bay,
             sleeper_spacing: a,
+            rail_origin: node0 as f64 * le,
+            first_sleeper: span.first_bay,
+            total_sleepers,
+            travelling: span.end_damping.is_some(),
             rail_w,
             rail_theta,
             sleepers,
@@ -431,12 +466,45 @@ impl Model {
             contact,
             friction,
         };
-        if cfg.rail.ends != RailEnds::Free {
+        if cfg.rail.ends != RailEnds::Free && span.end_damping.is_none() {
             model.hold_ends(cfg.rail.ends == RailEnds::Clamped)?;
         }
         Ok(model)
     }
+}
 
+/// The rail top the contact sees along the whole track: the unevenness and defects plus the
+/// initial deformation w0.
+fn rail_top_of(cfg: &Config, w0: Option<&HermiteProfile>) -> RailTop {
+    let (grid, dips, steps) = rail_geometry(cfg);
+    // The contact sees the rail top w0 + ΔZ; merge the two gridded shapes on the union of
+    // their abscissae (both are Hermite interpolants, so sampling at the union is exact at
+    // the nodes and close between them).
+    let grid = match w0 {
+        None => grid,
+        Some(p) => {
+            let nodes = grid.as_ref().map(HermiteProfile::nodes).unwrap_or_default();
+            let mut xs: Vec<f64> = nodes
+                .iter()
+                .map(|p| p[0])
+                .chain(cfg.rail.initial_deformation.iter().map(|p| p[0]))
+                .collect();
+            xs.sort_by(f64::total_cmp);
+            xs.dedup();
+            let merged: Vec<[f64; 3]> = xs
+                .iter()
+                .map(|&x| {
+                    let (a, b) = (p.eval(x), grid.as_ref().map_or((0.0, 0.0), |d| d.eval(x)));
+                    [x, a.0 + b.0, a.1 + b.1]
+                })
+                .collect();
+            Some(HermiteProfile::with_slopes(&merged))
+        }
+    };
+    RailTop::with_steps(grid, dips, steps)
+}
+
+impl Model {
     /// A track that is one point under the wheel (MODEL.md §3, benchmark papers): a single
     /// element over the whole rail whose two end deflections are tied together and whose
     /// slopes are held at zero, so that the deflection under every contact point is one DOF
@@ -478,11 +546,7 @@ impl Model {
             l.assemble(&mut stiffness, &mut damping, &mut load);
         }
         let (grid, dips, steps) = rail_geometry(cfg);
-        let rail_top = RailTop::with_steps(
-            (!grid.is_empty()).then(|| HermiteProfile::with_slopes(&grid)),
-            dips,
-            steps,
-        );
+        let rail_top = RailTop::with_steps(grid, dips, steps);
         let sec = cfg.rail.section();
         Model {
             n,
@@ -517,6 +581,10 @@ impl Model {
             initial_deformation: None,
             speed: cfg.vehicle.speed(),
             angular_velocity: cfg.vehicle.speed() / cfg.wheel.nominal_radius,
+            rail_origin: 0.0,
+            first_sleeper: 0,
+            total_sleepers: 0,
+            travelling: false,
             start_position: cfg.start_position(),
             track_length: cfg.track_length(),
             contact,
@@ -550,7 +618,7 @@ fn rail_wheels(cfg: &Config, layout: &VehicleLayout, vehicle_dofs: &[usize]) -> 
 /// abscissae), cosine dips (dips, dipped joints, squats, welds) and steps of the rail top.
 /// The rail-top profile as (x, ΔZ, dΔZ/dx) nodes of a cubic Hermite interpolant (user points
 /// with finite-difference slopes, a generated profile with its exact ones), the dips, steps.
-fn rail_geometry(cfg: &Config) -> (Vec<[f64; 3]>, Vec<CosineDip>, Vec<RampStep>) {
+fn rail_geometry(cfg: &Config) -> (Option<HermiteProfile>, Vec<CosineDip>, Vec<RampStep>) {
     let g = &cfg.rail_geometry;
     let mut dips: Vec<CosineDip> = g
         .dips
@@ -598,48 +666,44 @@ fn rail_geometry(cfg: &Config) -> (Vec<[f64; 3]>, Vec<CosineDip>, Vec<RampStep>)
             }),
         }
     }
-    let points = g.points.clone();
+    let points = &g.points;
     if let Some(r) = &g.random {
         let band = r.band();
         // Exact slopes at λ_min/16: the interpolant keeps the spectrum inside the band
-        // (irregularity::SAMPLES_PER_SHORTEST_WAVE).
+        // (irregularity::SAMPLES_PER_SHORTEST_WAVE); the knots on a uniform grid along the
+        // whole track, generated by inverse FFT.
         let spacing = band.0 / crate::irregularity::SAMPLES_PER_SHORTEST_WAVE;
-        let random = crate::irregularity::generate(
+        let (z, m) = crate::irregularity::generate_fft(
             r.spectrum(),
             band,
-            0.0,
             cfg.track_length(),
             spacing,
             r.components,
             r.seed,
         );
-        let gen = HermiteProfile::with_slopes(&random);
-        let sloped: Vec<[f64; 3]> = if points.is_empty() {
-            random
-        } else {
-            let user = HermiteProfile::new(&points);
-            let mut xs: Vec<f64> = points
-                .iter()
-                .map(|p| p[0])
-                .chain(random.iter().map(|p| p[0]))
-                .collect();
-            xs.sort_by(f64::total_cmp);
-            xs.dedup();
-            xs.iter()
-                .map(|&x| {
-                    let (a, b) = (user.eval(x), gen.eval(x));
-                    [x, a.0 + b.0, a.1 + b.1]
-                })
-                .collect()
-        };
-        return (sloped, dips, steps);
+        let gen = HermiteProfile::uniform(0.0, spacing, z, m);
+        if points.is_empty() {
+            return (Some(gen), dips, steps);
+        }
+        let user = HermiteProfile::new(points);
+        let mut xs: Vec<f64> = points
+            .iter()
+            .map(|p| p[0])
+            .chain((0..gen.len()).map(|i| i as f64 * spacing))
+            .collect();
+        xs.sort_by(f64::total_cmp);
+        xs.dedup();
+        let merged: Vec<[f64; 3]> = xs
+            .iter()
+            .map(|&x| {
+                let (a, b) = (user.eval(x), gen.eval(x));
+                [x, a.0 + b.0, a.1 + b.1]
+            })
+            .collect();
+        return (Some(HermiteProfile::with_slopes(&merged)), dips, steps);
     }
-    let nodes = if points.is_empty() {
-        Vec::new()
-    } else {
-        HermiteProfile::new(&points).nodes()
-    };
-    (nodes, dips, steps)
+    let grid = (!points.is_empty()).then(|| HermiteProfile::new(points));
+    (grid, dips, steps)
 }
 
 fn build_tread(cfg: &Config, list: &[WheelDefect]) -> Tread {

@@ -11,6 +11,7 @@
 
 mod build;
 
+pub(crate) use build::Span;
 pub use build::{solver_settings, BuildError};
 
 /// Time step and Newton controls (MODEL.md §7).
@@ -155,11 +156,18 @@ pub struct Model {
     pub shear_parameter: f64,
     pub elements_per_bay: usize,
     pub sleeper_spacing: f64,
+    /// x of the model's first rail node along the track (0 without a travelling window).
+    pub rail_origin: f64,
+    /// Track sleeper number of the model's sleeper 0, and the sleepers of the whole track.
+    pub first_sleeper: usize,
+    pub total_sleepers: usize,
+    /// Whether the model is a travelling window of the track ([`crate::window`]).
+    pub travelling: bool,
     /// Deflection and slope DOF of each rail node.
     pub rail_w: Vec<usize>,
     pub rail_theta: Vec<usize>,
     pub sleepers: Vec<SleeperDofs>,
-    /// x of each sleeper.
+    /// x of each sleeper (along the track).
     pub sleeper_x: Vec<f64>,
     /// Global DOF of each vehicle DOF (local numbering of `vehicle`).
     pub vehicle_dofs: Vec<usize>,
@@ -292,13 +300,19 @@ impl Model {
         }
         if let Some(i) = self.rail_w.iter().position(|&d| d == dof) {
             return (
-                format!("rail deflection at x = {:.3} m", i as f64 * self.element_length),
+                format!(
+                    "rail deflection at x = {:.3} m",
+                    self.rail_origin + i as f64 * self.element_length
+                ),
                 "rail.temperature_change (compressed beyond buckling), rail.section, or track.pad_stiffness",
             );
         }
         if let Some(i) = self.rail_theta.iter().position(|&d| d == dof) {
             return (
-                format!("rail slope at x = {:.3} m", i as f64 * self.element_length),
+                format!(
+                    "rail slope at x = {:.3} m",
+                    self.rail_origin + i as f64 * self.element_length
+                ),
                 "rail.temperature_change (compressed beyond buckling) or rail.section",
             );
         }
@@ -322,6 +336,11 @@ impl Model {
         (format!("DOF {dof}"), "the stiffnesses of the model")
     }
 
+    /// x along the track of track sleeper j (the formula of the model's own `sleeper_x`).
+    pub fn sleeper_position(&self, j: usize) -> f64 {
+        (j * self.elements_per_bay) as f64 * self.element_length
+    }
+
     pub fn rail_nodes(&self) -> usize {
         self.rail_w.len()
     }
@@ -332,6 +351,7 @@ impl Model {
 
     /// Rail deflection (elastic, without w0) and slope at x from the nodal vector q.
     pub fn rail_deflection(&self, q: &[f64], x: f64) -> (f64, f64) {
+        let x = x - self.rail_origin;
         let le = self.element_length;
         let e = ((x / le).floor().max(0.0) as usize).min(self.elements() - 1);
         let xi = (x - e as f64 * le) / le;
