@@ -300,7 +300,11 @@ impl ContactPatch {
         self.reach = reach;
         self.speed = speed;
         self.safety = safety;
-        let c = rail_top.max_height() + reach + safety;
+        // The highest the rail top can be under the window, with the rail's rise.
+        let np = self.s.len();
+        let c = rail_top.max_height_within(x_wheel + self.s[0], x_wheel + self.s[np - 1])
+            + reach
+            + safety;
         let rmax = tread.max_radius();
         let base = self.r0 - c;
         let np = self.s.len();

@@ -120,6 +120,33 @@ impl HermiteProfile {
         (v, d / h)
     }
 
+    /// Upper bound of the interpolant over the knot intervals that meet [a, b] (the bound of
+    /// [`HermiteProfile::max_bound`] restricted there; the end values outside the knots).
+    pub fn max_bound_within(&self, a: f64, b: f64) -> f64 {
+        let n = self.z.len();
+        if n == 0 {
+            return 0.0;
+        }
+        let (i0, i1) = match self.uniform {
+            Some((x0, h)) => (
+                ((a - x0) / h).floor().clamp(0.0, (n - 1) as f64) as usize,
+                ((b - x0) / h).ceil().clamp(0.0, (n - 1) as f64) as usize,
+            ),
+            None => (
+                self.x.partition_point(|&v| v <= a).saturating_sub(1),
+                self.x.partition_point(|&v| v < b).min(n - 1),
+            ),
+        };
+        let mut best = self.z[i0].max(self.z[i1]);
+        for i in i0..i1 {
+            let h = self.knot(i + 1) - self.knot(i);
+            let v = self.z[i].max(self.z[i + 1])
+                + 4.0 / 27.0 * h * (self.m[i].abs() + self.m[i + 1].abs());
+            best = best.max(v);
+        }
+        best
+    }
+
     /// Upper bound of the interpolant: |H10|, |H11| ≤ 4/27 on [0, 1].
     pub fn max_bound(&self) -> f64 {
         let n = self.z.len();
@@ -162,6 +189,8 @@ pub struct RailTop {
     dips: Vec<CosineDip>,
     steps: Vec<RampStep>,
     bound: f64,
+    /// The part of `bound` from the dips and steps.
+    features: f64,
 }
 
 impl RailTop {
@@ -175,6 +204,8 @@ impl RailTop {
         steps: Vec<RampStep>,
     ) -> Self {
         let mut bound = grid.as_ref().map_or(0.0, |g| g.max_bound().max(0.0));
+        let features = dips.iter().map(|d| (-d.depth).max(0.0)).sum::<f64>()
+            + steps.iter().map(|s| s.height.max(0.0)).sum::<f64>();
         bound += dips.iter().map(|d| (-d.depth).max(0.0)).sum::<f64>();
         bound += steps.iter().map(|s| s.height.max(0.0)).sum::<f64>();
         Self {
@@ -182,6 +213,7 @@ impl RailTop {
             dips,
             steps,
             bound,
+            features,
         }
     }
 
@@ -217,11 +249,53 @@ impl RailTop {
     pub fn max_height(&self) -> f64 {
         self.bound
     }
+
+    /// Upper bound of the rail top over [a, b]: the gridded profile's there (a random
+    /// profile's global bound is its largest long wave, far above what a contact window
+    /// meets), the dips' and steps' as in [`RailTop::max_height`].
+    #[inline]
+    pub fn max_height_within(&self, a: f64, b: f64) -> f64 {
+        match &self.grid {
+            None => self.bound,
+            Some(g) => g.max_bound_within(a, b).max(0.0) + self.features,
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The local bound holds every value of the interpolant over its interval, on a uniform
+    /// and a scattered grid, and is far below the global bound of a long wave's profile.
+    #[test]
+    fn the_local_bound_holds_the_profile_over_its_interval() {
+        let h = 0.01;
+        let n = 2001;
+        let z: Vec<f64> = (0..n).map(|i| (0.3 * i as f64 * h).sin() * 1e-3).collect();
+        let m: Vec<f64> = (0..n)
+            .map(|i| 0.3e-3 * (0.3 * i as f64 * h).cos())
+            .collect();
+        let u = HermiteProfile::uniform(0.0, h, z.clone(), m.clone());
+        let pts: Vec<[f64; 3]> = (0..n).map(|i| [i as f64 * h, z[i], m[i]]).collect();
+        let s = HermiteProfile::with_slopes(&pts);
+        for p in [&u, &s] {
+            for (a, b) in [(-1.0, 0.05), (3.333, 3.47), (10.0, 10.14), (19.95, 25.0)] {
+                let bound = p.max_bound_within(a, b);
+                for k in 0..=200 {
+                    let x = a + (b - a) * k as f64 / 200.0;
+                    assert!(
+                        p.eval(x).0 <= bound + 1e-15,
+                        "{x}: {} > {bound}",
+                        p.eval(x).0
+                    );
+                }
+            }
+            // Near the wave's trough the local bound is far below the crest.
+            assert!(p.max_bound_within(15.6, 15.8) < -0.9e-3);
+            assert!((u.eval(3.3333).0 - s.eval(3.3333).0).abs() < 1e-15);
+        }
+    }
 
     #[test]
     fn hermite_reproduces_a_quadratic_in_the_interior() {

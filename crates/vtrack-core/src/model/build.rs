@@ -400,16 +400,19 @@ impl Model {
             }
         }
 
+        // A window's ends inside the track absorb (crate::window): dashpots on w and θ of the
+        // end node; an end that is the track's own keeps the track's end condition.
+        let absorbing = [
+            span.end_damping.is_some() && span.first_bay > 0,
+            span.end_damping.is_some() && span.first_bay + span.bays < t.bays,
+        ];
         if let Some([cw, ct]) = span.end_damping {
-            // Absorbing window ends (crate::window): dashpots on w and θ of both end nodes.
-            let last = n_el;
-            for (d, c) in [
-                (rail_w[0], cw),
-                (rail_theta[0], ct),
-                (rail_w[last], cw),
-                (rail_theta[last], ct),
-            ] {
-                two_sided.push(Link::spring(LinkKind::End, &[(d, 1.0)], 0.0, c));
+            for (side, node) in [(0, 0), (1, n_el)] {
+                if absorbing[side] {
+                    for (d, c) in [(rail_w[node], cw), (rail_theta[node], ct)] {
+                        two_sided.push(Link::spring(LinkKind::End, &[(d, 1.0)], 0.0, c));
+                    }
+                }
             }
         }
         add_vehicle(&layout, &vehicle_dofs, &mut mass, &mut load, &mut two_sided);
@@ -466,8 +469,11 @@ impl Model {
             contact,
             friction,
         };
-        if cfg.rail.ends != RailEnds::Free && span.end_damping.is_none() {
-            model.hold_ends(cfg.rail.ends == RailEnds::Clamped)?;
+        if cfg.rail.ends != RailEnds::Free && !(absorbing[0] && absorbing[1]) {
+            model.hold_ends(
+                cfg.rail.ends == RailEnds::Clamped,
+                [!absorbing[0], !absorbing[1]],
+            )?;
         }
         Ok(model)
     }

@@ -235,14 +235,25 @@ impl Model {
     /// Pins (or clamps) the rail ends at the level the track settles to under its own weight:
     /// stiff springs whose rest position is that level (pinning at the unloaded level would
     /// lift the rail off the end pads).
-    fn hold_ends(&mut self, clamp: bool) -> Result<(), BuildError> {
+    /// `sides`: which of the first and the last node to hold (both but for a travelling window
+    /// whose other end is inside the track).
+    fn hold_ends(&mut self, clamp: bool, sides: [bool; 2]) -> Result<(), BuildError> {
         let settled = self.track_settlement()?;
         let k_end = 1e4 * self.section.bending_stiffness() / self.element_length.powi(3);
         let last = self.rail_w.len() - 1;
-        let mut dofs = vec![self.rail_w[0], self.rail_w[last]];
+        let held = |node: usize| sides[usize::from(node != 0)];
+        let mut dofs: Vec<usize> = [0, last]
+            .into_iter()
+            .filter(|&n| held(n))
+            .map(|n| self.rail_w[n])
+            .collect();
         if clamp {
-            dofs.push(self.rail_theta[0]);
-            dofs.push(self.rail_theta[last]);
+            dofs.extend(
+                [0, last]
+                    .into_iter()
+                    .filter(|&n| held(n))
+                    .map(|n| self.rail_theta[n]),
+            );
         }
         for d in dofs {
             let mut l = Link::spring(LinkKind::End, &[(d, -1.0)], k_end, 0.0);
