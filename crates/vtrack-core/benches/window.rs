@@ -70,7 +70,36 @@ fn track(cfg: &mut Config, length_m: f64) {
     cfg.contact.points = 401;
 }
 
+/// Item 3: profile generation time and band RMS against the spectrum's integral.
+fn profiles() {
+    use vtrack_core::irregularity::{generate_fft, IrregularitySpectrum, SAMPLES_PER_SHORTEST_WAVE};
+    let iso = IrregularitySpectrum::Iso3095Limit;
+    let fra = IrregularitySpectrum::Fra { class: 4 };
+    for (label, spec, band, length) in [
+        ("ISO 3095 limit, 183 m", iso, iso.default_band(), 183.0),
+        ("FRA 4, 10 km", fra, (1.0, 50.0), 10_000.0),
+        ("FRA 4, 100 km", fra, (1.0, 50.0), 100_000.0),
+    ] {
+        let h = band.0 / SAMPLES_PER_SHORTEST_WAVE;
+        let t = Instant::now();
+        let (z, _) = generate_fft(spec, band, length, h, 400, 1);
+        let secs = t.elapsed().as_secs_f64();
+        let mean = z.iter().sum::<f64>() / z.len() as f64;
+        let rms = (z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / z.len() as f64).sqrt();
+        let target = spec.mean_square(band.0, band.1).sqrt();
+        println!(
+            "{label}: {} knots in {:.3} s; band RMS {:.4e} m, target {:.4e} m ({:+.2} %)",
+            z.len(),
+            secs,
+            rms,
+            target,
+            (rms / target - 1.0) * 100.0
+        );
+    }
+}
+
 fn main() {
+    profiles();
     let steps: usize = std::env::var("VTRACK_WINDOW_STEPS")
         .ok()
         .and_then(|s| s.parse().ok())
