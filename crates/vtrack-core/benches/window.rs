@@ -72,7 +72,9 @@ fn track(cfg: &mut Config, length_m: f64) {
 
 /// Item 3: profile generation time and band RMS against the spectrum's integral.
 fn profiles() {
-    use vtrack_core::irregularity::{generate_fft, IrregularitySpectrum, SAMPLES_PER_SHORTEST_WAVE};
+    use vtrack_core::irregularity::{
+        generate_fft, IrregularitySpectrum, SAMPLES_PER_SHORTEST_WAVE,
+    };
     let iso = IrregularitySpectrum::Iso3095Limit;
     let fra = IrregularitySpectrum::Fra { class: 4 };
     for (label, spec, band, length) in [

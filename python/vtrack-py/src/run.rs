@@ -55,16 +55,24 @@ impl RunHandle {
         (SERIES_COLUMNS.to_vec(), rows.len(), bytes)
     }
 
-    /// The pad forces: (times as f64 bytes, sleepers, forces as f64 bytes, row-major).
+    /// The pad forces: (times as f64 bytes, sleepers, forces as f64 bytes, row-major, and
+    /// with a travelling window each row's first track sleeper as f64 bytes, else empty).
+    #[allow(clippy::type_complexity)]
     fn pad_forces<'py>(
         &self,
         py: Python<'py>,
-    ) -> (Bound<'py, PyBytes>, usize, Bound<'py, PyBytes>) {
+    ) -> (
+        Bound<'py, PyBytes>,
+        usize,
+        Bound<'py, PyBytes>,
+        Bound<'py, PyBytes>,
+    ) {
         let r = &self.run.results;
         (
             le_bytes(py, r.pad_times.iter().copied()),
             r.sleeper_count,
             le_bytes(py, r.pad_forces.iter().copied()),
+            le_bytes(py, r.pad_first_sleeper.iter().map(|&j| j as f64)),
         )
     }
 

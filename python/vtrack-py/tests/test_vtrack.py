@@ -41,6 +41,22 @@ def test_the_reference_run_equals_the_cli_bit_for_bit(tmp_path, vtrack_bin):
     assert len(r.impacts) == 5 and len(r.losses) == 5 and len(r.sleepers) == 41
 
 
+def test_a_travelling_window_run_equals_the_cli_and_names_its_seats(tmp_path, vtrack_bin):
+    win = {**COARSE, "simulation.duration": 0.2, "track.window.bays": 24}
+    r = vtrack.run("zygiene2015", set=win)
+    args = [f"--set={k}={v}" for k, v in win.items()]
+    cli(vtrack_bin, "run", "--preset", "zygiene2015", "--out", "w", "-q", *args, cwd=tmp_path)
+    want = json.loads((tmp_path / "w/summary.json").read_text())
+    assert r.summary["window"] == want["window"] and want["window"]["shifts"] > 0
+    assert r.summary["peak_contact_force_n"] == want["peak_contact_force_n"]
+    pads = pd.read_csv(tmp_path / "w/pad_forces.csv")
+    assert list(pads.columns[:3]) == ["time_s", "first_sleeper", "seat_0_n"]
+    assert list(r.pad_forces.columns) == list(pads.columns)
+    np.testing.assert_allclose(r.pad_forces.to_numpy(), pads.to_numpy(), rtol=1e-9, atol=1e-6)
+    # The window moves on: its first sleeper grows along the run.
+    assert pads["first_sleeper"].iloc[-1] > pads["first_sleeper"].iloc[0]
+
+
 def test_save_writes_the_files_of_the_cli(tmp_path):
     r = vtrack.run("zygiene2015", set={**COARSE, "simulation.duration": 0.06})
     names = r.save(tmp_path / "py", format="both")

@@ -65,12 +65,19 @@ class Run:
 
     @property
     def pad_forces(self) -> _pd.DataFrame:
-        """Force through each pad into its sleeper, N: time_s, sleeper_0_n, sleeper_1_n, ..."""
+        """Force through each pad into its sleeper, N: time_s, sleeper_0_n, sleeper_1_n, ...;
+        with a travelling window (``track.window``) time_s, first_sleeper, seat_0_n, ... where
+        seat K is track sleeper first_sleeper + K of that row (as in pad_forces.csv)."""
         if self._pads is None:
-            times, n, data = self._h.pad_forces()
+            times, n, data, first = self._h.pad_forces()
             t = _np.frombuffer(times, dtype="<f8")
             f = _np.frombuffer(data, dtype="<f8").reshape(len(t), n)
-            df = _pd.DataFrame(f, columns=[f"sleeper_{j}_n" for j in range(n)])
+            first = _np.frombuffer(first, dtype="<f8")
+            if len(first):
+                df = _pd.DataFrame(f, columns=[f"seat_{j}_n" for j in range(n)])
+                df.insert(0, "first_sleeper", first.astype("int64"))
+            else:
+                df = _pd.DataFrame(f, columns=[f"sleeper_{j}_n" for j in range(n)])
             df.insert(0, "time_s", t)
             self._pads = df
         return self._pads
