@@ -101,7 +101,9 @@ impl HermiteProfile {
         let (i, h, t) = match self.uniform {
             Some((x0, h)) => {
                 let u = (xq - x0) / h;
-                let i = (u.floor() as usize).min(n - 2);
+                // u > 0 here (xq is past the first knot): truncation is the floor, without
+                // the library call.
+                let i = (u as usize).min(n - 2);
                 (i, h, u - i as f64)
             }
             None => {

@@ -74,6 +74,47 @@ pub fn wavenumber(cfg: &Config, omega: f64) -> (f64, f64) {
     }
 }
 
+/// The principal fourth root q of λ = (m′ω² − s(ω)) / EI: the least-attenuated wave is
+/// e^{i(ωt − qx)} (decay |Im q|), its near field e^{qx}.
+fn root(cfg: &Config, omega: f64) -> Complex64 {
+    let sec = cfg.rail.section();
+    let s = seat_stiffness(cfg, omega) / cfg.track.sleeper_spacing;
+    ((Complex64::new(sec.mass_per_length * omega * omega, 0.0) - s) / sec.bending_stiffness())
+        .powf(0.25)
+}
+
+/// Dashpots that absorb the least-attenuated wave at ω entirely: the force and moment it
+/// carries through a section, over the velocity and rotation rate there (for e^{−iqx}: EI q³/ω
+/// and EI q/ω; their real parts, a dashpot being real).
+pub fn matched_dashpots(cfg: &Config, omega: f64) -> [f64; 2] {
+    let ei = cfg.rail.section().bending_stiffness();
+    let q = root(cfg, omega);
+    [(ei * q * q * q / omega).re.abs(), (ei * q / omega).re.abs()]
+}
+
+/// Magnitude of the reflection coefficient of a free end carrying dashpots [c_w, c_θ] for the
+/// least-attenuated wave at ω on the continuously supported rail. The rail is x ≤ 0, the wave
+/// w = e^{−iqx} + R e^{iqx} + N e^{qx}; at the end EI w″ = −iω c_θ w′ (moment) and
+/// EI w‴ = iω c_w w (shear), from the boundary terms of the beam's virtual work with the
+/// end loads −c ẇ, −c θ̇. A free end (c = 0) or a very stiff one reflects everything (|R| = 1
+/// without damping), the matched dashpots nothing.
+pub fn end_reflection(cfg: &Config, omega: f64, dashpots: [f64; 2]) -> f64 {
+    let ei = cfg.rail.section().bending_stiffness();
+    let q = root(cfg, omega);
+    let i = Complex64::new(0.0, 1.0);
+    let (cw, ct) = (i * omega * dashpots[0], i * omega * dashpots[1]);
+    let (q2, q3) = (q * q, q * q * q);
+    // Rows: the moment and the shear condition; columns: R, N; right side: the incident wave.
+    let a11 = -ei * q2 + ct * (i * q);
+    let a12 = ei * q2 + ct * q;
+    let b1 = -(-ei * q2 + ct * (-i * q));
+    let a21 = -i * ei * q3 - cw;
+    let a22 = ei * q3 - cw;
+    let b2 = -(i * ei * q3 - cw);
+    let det = a11 * a22 - a12 * a21;
+    ((b1 * a22 - a12 * b2) / det).norm()
+}
+
 /// Decay rate of the least-attenuated wave at frequency f, dB/m.
 pub fn decay_rate(cfg: &Config, f_hz: f64) -> f64 {
     20.0 * std::f64::consts::LOG10_E * wavenumber(cfg, TAU * f_hz).1
@@ -101,24 +142,42 @@ pub fn plan(cfg: &Config) -> Option<WindowPlan> {
     }
     let a = cfg.track.sleeper_spacing;
     let (f, decay) = least_decay(cfg);
+    let end_damping = matched_dashpots(cfg, TAU * f);
     let bays = w.bays.unwrap_or_else(|| {
-        let reach = w.attenuation_db / (2.0 * decay.max(1e-6));
+        let reach = reach(cfg, w.attenuation_db, end_damping);
         let span = cfg.vehicle_span() + cfg.window_length();
         ((2.0 * reach + span) / a).ceil() as usize + 1
     });
     let bays = bays.clamp(MIN_BAYS, cfg.track.bays);
-    let sec = cfg.rail.section();
-    let omega = TAU * f;
-    let k = (sec.mass_per_length * omega * omega / sec.bending_stiffness()).powf(0.25);
     Some(WindowPlan {
         bays,
         decay_db_per_m: decay,
         design_frequency_hz: f,
-        end_damping: [
-            sec.mass_per_length * omega / k,
-            sec.bending_stiffness() * k / omega,
-        ],
+        end_damping,
     })
+}
+
+/// Distance from the outer wheels to each window end, m: the least d for which every
+/// frequency of [`SIZING_BAND_HZ`] comes back attenuated by `db` (2 d Δ(f) along the way and
+/// back, −20 log₁₀ |R(f)| at the end), and the static deflection basin under the wheel has
+/// decayed by `db` (e^{−βd}, β = (k_seat / (4 EI a))^{1/4}: the beam on an elastic foundation,
+/// Hetényi 1946).
+pub fn reach(cfg: &Config, db: f64, dashpots: [f64; 2]) -> f64 {
+    let (lo, hi) = SIZING_BAND_HZ;
+    let n = (200.0 * (hi / lo).log10()).ceil() as usize;
+    let dynamic = (0..=n)
+        .map(|i| lo * (hi / lo).powf(i as f64 / n as f64))
+        .map(|f| {
+            let omega = TAU * f;
+            let loss = -20.0 * end_reflection(cfg, omega, dashpots).log10();
+            (db - loss).max(0.0) / (2.0 * decay_rate(cfg, f).max(1e-6))
+        })
+        .fold(0.0, f64::max);
+    let ei = cfg.rail.section().bending_stiffness();
+    let k = seat_stiffness(cfg, 0.0).re / cfg.track.sleeper_spacing;
+    let beta = (k / (4.0 * ei)).powf(0.25);
+    let basin = db / (20.0 * std::f64::consts::LOG10_E * beta);
+    dynamic.max(basin)
 }
 
 /// First bay of a window of `bays` bays whose centre is nearest to `centre` (the middle of the
@@ -193,9 +252,41 @@ mod tests {
         c.track.bays = 5000;
         c.track.window = Some(crate::config::TrackWindow::default());
         let p = plan(&c).unwrap();
-        let reach = 40.0 / (2.0 * d);
-        assert!(p.bays as f64 * c.track.sleeper_spacing >= 2.0 * reach);
+        let r = reach(&c, 40.0, p.end_damping);
+        assert!(p.bays as f64 * c.track.sleeper_spacing >= 2.0 * r);
         assert!(p.end_damping[0] > 0.0 && p.end_damping[1] > 0.0);
+        // The matched ends shorten the window against decay alone (40 / (2 Δ_min) each side).
+        assert!(r < 40.0 / (2.0 * d), "{r} m");
+    }
+
+    /// The end's reflection: a free end and a nearly rigid one give everything back on an
+    /// undamped track (|R| = 1); any dashpot takes energy out (|R| ≤ 1, the sign check of the
+    /// boundary conditions); the matched pair takes nearly all of the design wave.
+    #[test]
+    fn end_dashpots_absorb_and_never_add_energy() {
+        let mut c = Config::default();
+        let t = &mut c.track;
+        for d in [
+            &mut t.pad_damping,
+            &mut t.ballast_damping,
+            &mut t.subballast_damping,
+            &mut t.soil_damping,
+            &mut t.base_damping,
+        ] {
+            *d = 0.0;
+        }
+        let omega = TAU * 800.0;
+        let m = matched_dashpots(&c, omega);
+        assert!((end_reflection(&c, omega, [0.0, 0.0]) - 1.0).abs() < 1e-9);
+        assert!((end_reflection(&c, omega, [1e12 * m[0], 1e12 * m[1]]) - 1.0).abs() < 1e-6);
+        for f in [0.1, 0.3, 1.0, 3.0, 10.0] {
+            for g in [0.1, 1.0, 10.0] {
+                let r = end_reflection(&c, omega, [f * m[0], g * m[1]]);
+                assert!(r <= 1.0 + 1e-9, "{f} {g}: |R| = {r}");
+            }
+        }
+        // Measured 0.0 (the matched pair is the wave's own impedance).
+        assert!(end_reflection(&c, omega, m) < 1e-6);
     }
 
     #[test]

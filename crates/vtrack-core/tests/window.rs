@@ -84,8 +84,8 @@ fn the_window_reproduces_the_full_track_under_a_flat() {
         .all(|s| s.peak_pad_force_n.is_finite()));
 }
 
-/// A round wheel on FRA class 4 at 100 km/h over 100 bays (54 m, 28 m of travel), in a
-/// 40-bay window; the same seed, hence the same profile, on both.
+/// A round wheel on FRA class 4 at 100 km/h over 100 bays (54 m, 28 m of travel), in the
+/// default window (45 bays for 40 dB); the same seed, hence the same profile, on both.
 #[test]
 fn the_window_reproduces_the_full_track_on_random_irregularity() {
     let mut c = presets::random_track();
@@ -94,15 +94,13 @@ fn the_window_reproduces_the_full_track_on_random_irregularity() {
     c.contact.points = 201;
     c.track.bays = 100;
     let full = run(&c);
-    c.track.window = Some(TrackWindow {
-        bays: Some(40),
-        ..TrackWindow::default()
-    });
+    c.track.window = Some(TrackWindow::default());
     let win = run(&c);
     compare(&full, &win, "FRA 4");
     // A uniform track: no move changes the operator (no refactorisation on a shift).
     let w = win.summary.window.unwrap();
     assert_eq!(w.shift_refactorisations, 0, "{w:?}");
+    assert!(w.bays < 100, "{w:?}");
 }
 
 /// Bays beyond what the full model may hold are refused without a window and accepted with
