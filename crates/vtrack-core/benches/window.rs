@@ -1,11 +1,12 @@
 //! Cost of a step against the run's length with the travelling window (issue 26): a round
 //! wheel at 100 km/h on FRA class 4 (preset `random-track`, Δt = 1e-5 s, NP 401) over tracks
 //! of 100 m, 1 km and 10 km in the default window (40 dB round-trip decay), each for
-//! `VTRACK_WINDOW_STEPS` steps (default 20 000: 5.6 m of travel, about ten window moves).
+//! `VTRACK_WINDOW_STEPS` steps (default 50 000: 14 m of travel, about 25 window moves),
+//! five rounds interleaved over the rows, the median reported.
 //! Reports the set-up (profile generation, model, static state), µs per step and the step in
-//! units of the fixed yardstick solve timed beside it, the memory the run holds (resident
-//! set growth over the row), and the spread of the per-step cost over the lengths (flat
-//! within 10 % is the issue's criterion). Last, the random-track step against the reference
+//! units of the fixed yardstick solve timed beside it, and the spread of the per-step cost
+//! over the lengths (flat within 10 % is the issue's criterion; peak memory against the
+//! length is measured on `vtrack run`, see the README). Last, the random-track step against the reference
 //! case's step on the same track and DOFs (item 4).
 //!
 //! `cargo bench -p vtrack-core --bench window`
@@ -18,17 +19,8 @@ use vtrack_core::config::{Config, TrackWindow};
 use vtrack_core::results::{Record, ResultsCollector};
 use vtrack_core::{presets, Simulation};
 
-/// Resident set of this process, kB (Linux; 0 elsewhere).
-fn rss_kb() -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmRSS:"))
-                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
-        })
-        .unwrap_or(0.0)
-}
+/// Interleaved rounds of the length rows (the median is reported).
+const ROUNDS: usize = 5;
 
 struct Row {
     label: String,
@@ -36,20 +28,19 @@ struct Row {
     setup_s: f64,
     us: f64,
     ratio: f64,
-    rss_mb: f64,
     shifts: usize,
+    newton: f64,
+    refactorisations: usize,
 }
 
 fn measure(label: &str, mut cfg: Config, steps: usize, yard: &mut Yardstick) -> Row {
     cfg.simulation.duration = steps as f64 * cfg.simulation.time_step;
-    let rss0 = rss_kb();
     let valid = cfg.validate().unwrap_or_else(|e| panic!("{label}: {e}"));
     let t0 = Instant::now();
     let mut sim = Simulation::new(&valid).expect("static equilibrium");
     let setup_s = t0.elapsed().as_secs_f64();
     let mut res = ResultsCollector::with_record(&valid, &sim.model, None, Record::Summary);
     let st = step_against_yardstick(&mut sim, steps, 2000, &mut res, yard);
-    let rss_mb = (rss_kb() - rss0) / 1024.0;
     let out = res.finish(sim.stats(), st.seconds, true);
     std::hint::black_box(&out);
     Row {
@@ -58,8 +49,9 @@ fn measure(label: &str, mut cfg: Config, steps: usize, yard: &mut Yardstick) -> 
         setup_s,
         us: st.seconds / steps as f64 * 1e6,
         ratio: st.ratio,
-        rss_mb,
         shifts: sim.stats().window_shifts,
+        newton: sim.stats().newton_iterations as f64 / steps as f64,
+        refactorisations: sim.stats().refactorisations,
     }
 }
 
@@ -105,36 +97,66 @@ fn main() {
     let steps: usize = std::env::var("VTRACK_WINDOW_STEPS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(20_000);
+        .unwrap_or(50_000);
     let mut yard = Yardstick::new();
     // Warm-up (caches, page faults, the CPU's clock), not reported.
     let mut warm = presets::random_track();
     track(&mut warm, 100.0);
     measure("warm-up", warm, steps / 4, &mut yard);
-    let mut rows = Vec::new();
-    for (label, length) in [("100 m", 100.0), ("1 km", 1000.0), ("10 km", 10_000.0)] {
-        let mut c = presets::random_track();
-        track(&mut c, length);
-        rows.push(measure(&format!("FRA 4, {label}"), c, steps, &mut yard));
+    // The same physics at every length: a round wheel on a smooth rail (the track is uniform,
+    // so only the length differs); then FRA 4, whose profile under the wheel differs with the
+    // length (another stretch of another realisation).
+    // Five rounds over the six rows, interleaved so that the machine's drift falls on every
+    // length alike; each row reports its median round (by yardstick units).
+    let cases: Vec<(String, Config)> = [
+        ("smooth", presets::zygiene2015_smooth as fn() -> Config),
+        ("FRA 4", presets::random_track),
+    ]
+    .into_iter()
+    .flat_map(|(name, preset)| {
+        [("100 m", 100.0), ("1 km", 1000.0), ("10 km", 10_000.0)].map(move |(label, length)| {
+            let mut c = preset();
+            track(&mut c, length);
+            (format!("{name}, {label}"), c)
+        })
+    })
+    .collect();
+    let mut rounds: Vec<Vec<Row>> = (0..cases.len()).map(|_| Vec::new()).collect();
+    for _ in 0..ROUNDS {
+        for (k, (label, c)) in cases.iter().enumerate() {
+            rounds[k].push(measure(label, c.clone(), steps, &mut yard));
+        }
     }
-    println!("travelling window, {steps} steps each (Δt 1e-5 s, NP 401, 100 km/h)");
+    let rows: Vec<Row> = rounds
+        .into_iter()
+        .map(|mut v| {
+            v.sort_by(|a, b| a.ratio.total_cmp(&b.ratio));
+            v.swap_remove(ROUNDS / 2)
+        })
+        .collect();
     println!(
-        "{:<16} {:>6} {:>9} {:>9} {:>10} {:>9} {:>7}",
-        "run", "DOFs", "setup s", "µs/step", "yardstick", "RSS MB", "shifts"
+        "travelling window, {steps} steps each, median of {ROUNDS} interleaved rounds (Δt 1e-5 s, NP 401, 100 km/h)"
+    );
+    println!(
+        "{:<16} {:>6} {:>9} {:>9} {:>10} {:>7} {:>7} {:>7}",
+        "run", "DOFs", "setup s", "µs/step", "yardstick", "shifts", "Newton", "refact."
     );
     for r in &rows {
         println!(
-            "{:<16} {:>6} {:>9.3} {:>9.1} {:>10.2} {:>9.1} {:>7}",
-            r.label, r.dofs, r.setup_s, r.us, r.ratio, r.rss_mb, r.shifts
+            "{:<16} {:>6} {:>9.3} {:>9.1} {:>10.2} {:>7} {:>7.3} {:>7}",
+            r.label, r.dofs, r.setup_s, r.us, r.ratio, r.shifts, r.newton, r.refactorisations
         );
     }
-    let (lo, hi) = rows.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| {
-        (a.min(r.ratio), b.max(r.ratio))
-    });
-    println!(
-        "spread of the step (in yardstick units) over the lengths: {:.1} %",
-        (hi / lo - 1.0) * 100.0
-    );
+    for group in rows.chunks(3) {
+        let (lo, hi) = group.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| {
+            (a.min(r.ratio), b.max(r.ratio))
+        });
+        println!(
+            "{}: spread of the step (in yardstick units) over the lengths {:.1} %",
+            group[0].label.split(',').next().unwrap(),
+            (hi / lo - 1.0) * 100.0
+        );
+    }
     // Item 4 as the issue measured it: 40 bays, no window, NP 1001, Δt 1e-5 s: the
     // random-track step against the reference case's (the flat wheel on a smooth rail).
     let at40 = |mut c: Config| {
@@ -161,14 +183,8 @@ fn main() {
         rnd.ratio / flat.ratio,
         flat.dofs
     );
-    // The same with the travelling window on the random track.
-    let mut reference = presets::zygiene2015_smooth();
-    track(&mut reference, 1000.0);
-    let r = measure("smooth, 1 km", reference, steps, &mut yard);
     println!(
-        "round wheel on a smooth rail, 1 km: {:.1} µs/step ({:.2} yardsticks); random / smooth = {:.2}",
-        r.us,
-        r.ratio,
-        rows[1].ratio / r.ratio
+        "1 km in the window: FRA 4 / smooth = {:.2}",
+        rows[4].ratio / rows[1].ratio
     );
 }

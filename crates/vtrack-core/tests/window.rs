@@ -84,6 +84,24 @@ fn the_window_reproduces_the_full_track_under_a_flat() {
         .all(|s| s.peak_pad_force_n.is_finite()));
 }
 
+/// Voided sleepers (`hanging-sleepers`: 1.5 mm ballast gaps under sleepers 19–21, where the
+/// largest impact lands) enter the window with their own gaps: the moves that bring them in
+/// change the operator and refactorise, and the result is the full track's.
+#[test]
+fn sleepers_with_their_own_properties_enter_the_window_with_them() {
+    let mut c = presets::preset("hanging-sleepers").unwrap();
+    c.simulation.time_step = 1e-5;
+    c.contact.points = 201;
+    let full = run(&c);
+    c.track.window = Some(TrackWindow {
+        bays: Some(30),
+        ..TrackWindow::default()
+    });
+    let win = run(&c);
+    compare(&full, &win, "hanging sleepers");
+    assert!(win.summary.window.unwrap().shift_refactorisations > 0);
+}
+
 /// A round wheel on FRA class 4 at 100 km/h over 100 bays (54 m, 28 m of travel), in the
 /// default window (45 bays for 40 dB); the same seed, hence the same profile, on both.
 #[test]
