@@ -35,6 +35,14 @@ pub fn undamped() -> Config {
     c.vehicle.c23 = 0.0;
     c.vehicle.c34 = 0.0;
     c.rail.damping_ratio = 0.0;
+    without_track_damping(&mut c);
+    c.contact.damping = ContactDamping::None;
+    c
+}
+
+/// Switches off the dashpots of the track's support chain (pad, ballast, sub-ballast, soil,
+/// base).
+pub fn without_track_damping(c: &mut Config) {
     let t = &mut c.track;
     for d in [
         &mut t.pad_damping,
@@ -45,8 +53,6 @@ pub fn undamped() -> Config {
     ] {
         *d = 0.0;
     }
-    c.contact.damping = ContactDamping::None;
-    c
 }
 
 /// A single 600 kg mass standing on a lumped (or rigid) track, all damping off: the

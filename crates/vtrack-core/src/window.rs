@@ -204,16 +204,8 @@ mod tests {
     #[test]
     fn wavenumber_of_the_free_and_the_elastically_supported_rail() {
         let mut c = Config::default();
+        crate::samples::without_track_damping(&mut c);
         let t = &mut c.track;
-        for d in [
-            &mut t.pad_damping,
-            &mut t.ballast_damping,
-            &mut t.subballast_damping,
-            &mut t.soil_damping,
-            &mut t.base_damping,
-        ] {
-            *d = 0.0;
-        }
         // Sleeper and layers very stiff and light: the seat is the pad spring alone.
         for k in [
             &mut t.ballast_stiffness,
@@ -265,16 +257,7 @@ mod tests {
     #[test]
     fn end_dashpots_absorb_and_never_add_energy() {
         let mut c = Config::default();
-        let t = &mut c.track;
-        for d in [
-            &mut t.pad_damping,
-            &mut t.ballast_damping,
-            &mut t.subballast_damping,
-            &mut t.soil_damping,
-            &mut t.base_damping,
-        ] {
-            *d = 0.0;
-        }
+        crate::samples::without_track_damping(&mut c);
         let omega = TAU * 800.0;
         let m = matched_dashpots(&c, omega);
         assert!((end_reflection(&c, omega, [0.0, 0.0]) - 1.0).abs() < 1e-9);

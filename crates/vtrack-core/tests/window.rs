@@ -12,6 +12,26 @@ fn run(c: &Config) -> RunResults {
     simulate(&c.validate().unwrap(), &RunOptions::default(), &mut Silent).unwrap()
 }
 
+/// The run on the full track, then in a window of `bays` bays (None: the default), compared;
+/// returns the windowed run.
+fn against_full_track(mut c: Config, bays: Option<usize>, what: &str) -> RunResults {
+    let full = run(&c);
+    c.track.window = Some(TrackWindow {
+        bays,
+        ..TrackWindow::default()
+    });
+    let win = run(&c);
+    compare(&full, &win, what);
+    win
+}
+
+/// A case at Δt 1e-5 s and NP 201 (the reference discretisation's step, coarser points).
+fn coarse(mut c: Config) -> Config {
+    c.simulation.time_step = 1e-5;
+    c.contact.points = 201;
+    c
+}
+
 fn force(r: &RunResults) -> Vec<f64> {
     r.series.column("contact_force_n").unwrap()
 }
@@ -66,16 +86,7 @@ fn compare(full: &RunResults, win: &RunResults, what: &str) -> f64 {
 /// track, and in a 30-bay window that moves along it.
 #[test]
 fn the_window_reproduces_the_full_track_under_a_flat() {
-    let mut c = presets::zygiene2015();
-    c.simulation.time_step = 1e-5;
-    c.contact.points = 201;
-    let full = run(&c);
-    c.track.window = Some(TrackWindow {
-        bays: Some(30),
-        ..TrackWindow::default()
-    });
-    let win = run(&c);
-    compare(&full, &win, "reference flat");
+    let win = against_full_track(coarse(presets::zygiene2015()), Some(30), "reference flat");
     // Every sleeper the window held has its static force and peak.
     assert!(win
         .summary
@@ -89,16 +100,8 @@ fn the_window_reproduces_the_full_track_under_a_flat() {
 /// change the operator and refactorise, and the result is the full track's.
 #[test]
 fn sleepers_with_their_own_properties_enter_the_window_with_them() {
-    let mut c = presets::preset("hanging-sleepers").unwrap();
-    c.simulation.time_step = 1e-5;
-    c.contact.points = 201;
-    let full = run(&c);
-    c.track.window = Some(TrackWindow {
-        bays: Some(30),
-        ..TrackWindow::default()
-    });
-    let win = run(&c);
-    compare(&full, &win, "hanging sleepers");
+    let c = coarse(presets::preset("hanging-sleepers").unwrap());
+    let win = against_full_track(c, Some(30), "hanging sleepers");
     assert!(win.summary.window.unwrap().shift_refactorisations > 0);
 }
 
@@ -106,15 +109,11 @@ fn sleepers_with_their_own_properties_enter_the_window_with_them() {
 /// default window (45 bays for 40 dB); the same seed, hence the same profile, on both.
 #[test]
 fn the_window_reproduces_the_full_track_on_random_irregularity() {
-    let mut c = presets::random_track();
+    let mut c = coarse(presets::random_track());
     c.simulation.time_step = 2e-5;
     c.simulation.duration = 1.0;
-    c.contact.points = 201;
     c.track.bays = 100;
-    let full = run(&c);
-    c.track.window = Some(TrackWindow::default());
-    let win = run(&c);
-    compare(&full, &win, "FRA 4");
+    let win = against_full_track(c, None, "FRA 4");
     // A uniform track: no move changes the operator (no refactorisation on a shift).
     let w = win.summary.window.unwrap();
     assert_eq!(w.shift_refactorisations, 0, "{w:?}");

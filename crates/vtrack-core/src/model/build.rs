@@ -479,6 +479,26 @@ impl Model {
     }
 }
 
+/// The sum of two Hermite profiles sampled, with their slopes, on the union of the abscissae
+/// `xs` (exact at both profiles' knots, close between them).
+fn sum_on_union(
+    xs: impl Iterator<Item = f64>,
+    a: &HermiteProfile,
+    b: Option<&HermiteProfile>,
+) -> HermiteProfile {
+    let mut xs: Vec<f64> = xs.collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    let merged: Vec<[f64; 3]> = xs
+        .iter()
+        .map(|&x| {
+            let (p, q) = (a.eval(x), b.map_or((0.0, 0.0), |d| d.eval(x)));
+            [x, p.0 + q.0, p.1 + q.1]
+        })
+        .collect();
+    HermiteProfile::with_slopes(&merged)
+}
+
 /// The rail top the contact sees along the whole track: the unevenness and defects plus the
 /// initial deformation w0.
 fn rail_top_of(cfg: &Config, w0: Option<&HermiteProfile>) -> RailTop {
@@ -490,21 +510,11 @@ fn rail_top_of(cfg: &Config, w0: Option<&HermiteProfile>) -> RailTop {
         None => grid,
         Some(p) => {
             let nodes = grid.as_ref().map(HermiteProfile::nodes).unwrap_or_default();
-            let mut xs: Vec<f64> = nodes
+            let xs = nodes
                 .iter()
                 .map(|p| p[0])
-                .chain(cfg.rail.initial_deformation.iter().map(|p| p[0]))
-                .collect();
-            xs.sort_by(f64::total_cmp);
-            xs.dedup();
-            let merged: Vec<[f64; 3]> = xs
-                .iter()
-                .map(|&x| {
-                    let (a, b) = (p.eval(x), grid.as_ref().map_or((0.0, 0.0), |d| d.eval(x)));
-                    [x, a.0 + b.0, a.1 + b.1]
-                })
-                .collect();
-            Some(HermiteProfile::with_slopes(&merged))
+                .chain(cfg.rail.initial_deformation.iter().map(|p| p[0]));
+            Some(sum_on_union(xs, p, grid.as_ref()))
         }
     };
     RailTop::with_steps(grid, dips, steps)
@@ -692,21 +702,11 @@ fn rail_geometry(cfg: &Config) -> (Option<HermiteProfile>, Vec<CosineDip>, Vec<R
             return (Some(gen), dips, steps);
         }
         let user = HermiteProfile::new(points);
-        let mut xs: Vec<f64> = points
+        let xs = points
             .iter()
             .map(|p| p[0])
-            .chain((0..gen.len()).map(|i| i as f64 * spacing))
-            .collect();
-        xs.sort_by(f64::total_cmp);
-        xs.dedup();
-        let merged: Vec<[f64; 3]> = xs
-            .iter()
-            .map(|&x| {
-                let (a, b) = (user.eval(x), gen.eval(x));
-                [x, a.0 + b.0, a.1 + b.1]
-            })
-            .collect();
-        return (Some(HermiteProfile::with_slopes(&merged)), dips, steps);
+            .chain((0..gen.len()).map(|i| i as f64 * spacing));
+        return (Some(sum_on_union(xs, &user, Some(&gen))), dips, steps);
     }
     let grid = (!points.is_empty()).then(|| HermiteProfile::new(points));
     (grid, dips, steps)
