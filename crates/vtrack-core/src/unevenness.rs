@@ -29,11 +29,21 @@ impl HermiteProfile {
                 m[i] = (z[b] - z[a]) / (x[b] - x[a]);
             }
         }
+        // Points on a uniform grid (a recording car's samples) are held without their
+        // abscissae: 16 bytes a point instead of 24, and no search per evaluation.
+        let uniform = (n >= 3)
+            .then(|| (x[0], (x[n - 1] - x[0]) / (n - 1) as f64))
+            .filter(|&(x0, h)| {
+                h > 0.0
+                    && x.iter()
+                        .enumerate()
+                        .all(|(i, &xi)| (xi - (x0 + i as f64 * h)).abs() <= 1e-9 * h)
+            });
         Self {
-            x,
+            x: if uniform.is_some() { Vec::new() } else { x },
             z,
             m,
-            uniform: None,
+            uniform,
         }
     }
 
@@ -297,6 +307,30 @@ mod tests {
             assert!(p.max_bound_within(15.6, 15.8) < -0.9e-3);
             assert!((u.eval(3.3333).0 - s.eval(3.3333).0).abs() < 1e-15);
         }
+    }
+
+    /// Evenly spaced points are held as a uniform grid (no abscissae) and interpolate as the
+    /// same points held with their abscissae; uneven ones keep them.
+    #[test]
+    fn evenly_spaced_points_are_held_compactly_and_interpolate_alike() {
+        let pts: Vec<[f64; 2]> = (0..1001)
+            .map(|i| [2.0 + i as f64 * 0.25, (0.7 * i as f64).sin() * 1e-3])
+            .collect();
+        let p = HermiteProfile::new(&pts);
+        assert!(p.x.is_empty() && p.uniform.is_some());
+        let q = HermiteProfile::with_slopes(&p.nodes());
+        assert!(q.uniform.is_none());
+        for k in 0..5000 {
+            let x = 1.9 + k as f64 * 0.0503;
+            let (a, b) = (p.eval(x), q.eval(x));
+            assert!(
+                (a.0 - b.0).abs() < 1e-15 && (a.1 - b.1).abs() < 1e-12,
+                "{x}"
+            );
+        }
+        let mut uneven = pts.clone();
+        uneven[500][0] += 0.01;
+        assert!(HermiteProfile::new(&uneven).uniform.is_none());
     }
 
     #[test]

@@ -146,3 +146,36 @@ fn a_long_track_needs_a_window_and_then_costs_the_window() {
     };
     assert_eq!(r.summary.dofs, short.summary.dofs);
 }
+
+/// A measured rail profile beyond the old bound of 10⁶ points (2·10⁶ points 1 mm apart over
+/// 2 km of track) is accepted, held compactly, and shapes the run in the window.
+#[test]
+fn a_long_measured_profile_runs_in_the_window() {
+    let mut c = presets::zygiene2015_smooth();
+    c.track.bays = 3700;
+    c.track.window = Some(TrackWindow {
+        bays: Some(24),
+        ..TrackWindow::default()
+    });
+    c.simulation.time_step = 2e-5;
+    c.simulation.duration = 0.05;
+    c.contact.points = 201;
+    c.vehicle.start_position = Some(1000.0);
+    let smooth = run(&c);
+    // A 1 mm-deep undulation of 0.5 m wavelength.
+    c.rail_geometry.points = (0..2_000_001)
+        .map(|i| {
+            let x = i as f64 * 1e-3;
+            [x, 0.5e-3 * (std::f64::consts::TAU * x / 0.5).sin()]
+        })
+        .collect();
+    let wavy = run(&c);
+    let peak = |r: &RunResults| force(r).iter().cloned().fold(0.0, f64::max);
+    // 1.4 m of travel over 1 mm of corrugation at 100 km/h (55 Hz): the force swings.
+    assert!(
+        peak(&wavy) > 1.3 * peak(&smooth),
+        "{} vs {}",
+        peak(&wavy),
+        peak(&smooth)
+    );
+}

@@ -12,6 +12,10 @@ use super::*;
 /// Most points of a profile given as points (unevenness, initial deformation, measured tread).
 pub const MAX_POINTS: usize = 1_000_000;
 
+/// Most points of a measured rail-top profile (`rail_geometry.points` or its CSV): 5·10⁷,
+/// 1.6–2 GB held.
+pub const MAX_RAIL_PROFILE_POINTS: usize = 50_000_000;
+
 /// Most knots of a random irregularity profile (λ_min/16 apart along the track): what memory
 /// allows (16 bytes a knot held, about 80 while the FFT generates it: 4 GB at this bound).
 const RANDOM_PROFILE_MAX_SAMPLES: f64 = 5e7;
@@ -105,11 +109,16 @@ impl Checker {
     /// Points [[x, y], ...]: finite, x increasing within ±1e6 m, |y| ≤ `max_y` m, at most
     /// `MAX_POINTS` of them (a profile is interpolated at every contact point of every step).
     fn points(&mut self, path: &str, pts: &[[f64; 2]], max_y: f64) {
-        if pts.len() > MAX_POINTS {
+        self.points_up_to(path, pts, max_y, MAX_POINTS);
+    }
+
+    /// [`Checker::points`] with another bound on their number.
+    fn points_up_to(&mut self, path: &str, pts: &[[f64; 2]], max_y: f64, max: usize) {
+        if pts.len() > max {
             self.push(
                 path,
                 format!("{} points", pts.len()),
-                format!("at most {MAX_POINTS} points"),
+                format!("at most {max} points"),
                 None,
             );
             return;
@@ -451,7 +460,14 @@ impl Config {
         }
 
         let g = &self.rail_geometry;
-        c.points("rail_geometry.points", &g.points, 0.05);
+        // A measured rail profile may run along a long track: bounded by memory (16 bytes a
+        // point in the configuration, 16 more in the model when evenly spaced, 24 otherwise).
+        c.points_up_to(
+            "rail_geometry.points",
+            &g.points,
+            0.05,
+            MAX_RAIL_PROFILE_POINTS,
+        );
         for (i, d) in g.defects.iter().enumerate() {
             let p = format!("rail_geometry.defects[{i}]");
             let (position, extent, vertical) = match *d {

@@ -21,10 +21,11 @@ impl Simulation {
     /// Attaches the travelling window of a configuration that has one.
     pub(crate) fn set_window(&mut self, cfg: &Config) {
         self.window = crate::window::plan(cfg).map(|plan| {
-            Box::new(Travel {
-                cfg: cfg.clone(),
-                plan,
-            })
+            // The rail top is built once and handed from span to span: the copy kept for
+            // building spans does not need the (possibly long) measured profile.
+            let mut cfg = cfg.clone();
+            cfg.rail_geometry.points = Vec::new();
+            Box::new(Travel { cfg, plan })
         });
     }
 
