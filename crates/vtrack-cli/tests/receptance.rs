@@ -220,10 +220,10 @@ fn a_run_writes_the_rail_profile_it_used() {
         .collect();
     // In the band the generated PSD follows the target: over the bins of 2–5 rad/m (about
     // ten periodogram bins of a 22 m rail, 20 degrees of freedom) their mean within a factor
-    // 5 (a single bin of one periodogram is exponentially distributed: one in ten falls
-    // below a tenth of its mean (1 − e^{-0.1}), so a per-bin bound tests the seed, not the generator; seeds
-    // 1–7 give 0.41–2.5); at twice the band's top wavenumber and beyond it is ≥ 40 dB below
-    // the band's floor.
+    // 5 (a single bin of one periodogram is exponentially distributed: one in ten falls below
+    // a tenth of its mean, 1 − e^{−0.1}, so a per-bin bound tests the seed, not the
+    // generator; seeds 1–7 give 0.41–2.5); at twice the band's top wavenumber and beyond it
+    // is ≥ 40 dB below the band's floor.
     let top = std::f64::consts::TAU; // λ_min = 1 m
     let floor = rows
         .iter()
