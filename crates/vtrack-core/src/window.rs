@@ -60,12 +60,8 @@ pub fn seat_stiffness(cfg: &Config, omega: f64) -> Complex64 {
 /// The bending wavenumber of the least-attenuated wave of the continuously supported rail at
 /// angular frequency ω: (Re k, |Im k|), rad/m.
 pub fn wavenumber(cfg: &Config, omega: f64) -> (f64, f64) {
-    let sec = cfg.rail.section();
-    let s = seat_stiffness(cfg, omega) / cfg.track.sleeper_spacing;
-    let lambda =
-        (Complex64::new(sec.mass_per_length * omega * omega, 0.0) - s) / sec.bending_stiffness();
-    // The four roots are k1 · iⁿ: their imaginary parts are ±r sin φ and ±r cos φ.
-    let k1 = lambda.powf(0.25);
+    // The four roots are q · iⁿ: their imaginary parts are ±r sin φ and ±r cos φ.
+    let k1 = root(cfg, omega);
     let (re, im) = (k1.re.abs(), k1.im.abs());
     if im <= re {
         (re, im)

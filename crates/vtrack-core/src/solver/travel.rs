@@ -29,11 +29,6 @@ impl Simulation {
         });
     }
 
-    /// The travelling window's plan (None without a window).
-    pub fn window_plan(&self) -> Option<crate::window::WindowPlan> {
-        self.window.as_ref().map(|w| w.plan)
-    }
-
     /// Moves the window on while the wheels are more than half a bay past its centre.
     pub(crate) fn travel(&mut self) -> Result<(), RunError> {
         let Some(w) = self.window.as_ref() else {
