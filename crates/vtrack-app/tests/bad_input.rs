@@ -180,6 +180,7 @@ fn a_parquet_records_file_with_bad_numbers_names_its_rows() {
             "{row}: {why}"
         );
     }
+    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]

@@ -131,4 +131,6 @@ fn the_fleet_estimate_knows_a_synthetic_fleet_whose_truth_came_from_the_full_mod
         assert!(!s3_used_after_left_out, "{:?}", d.use_of);
     }
     assert!(drifting >= 5, "{drifting} passages left out at S3");
+    drop(store);
+    std::fs::remove_dir_all(&out).unwrap();
 }

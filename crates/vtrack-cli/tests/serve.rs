@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 fn fleet() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let d = scratch("serve-fleet");
+        let d = scratch("serve-fleet").keep();
         let tables = Path::new(env!("CARGO_MANIFEST_DIR")).join("../vtrack-app/tests/data/fleet");
         ok(&vtrack(
             &[

@@ -7,11 +7,35 @@ use vtrack_core::{presets, simulate, RunOptions};
 use vtrack_io::run_dir::{self, TableFormat};
 use vtrack_io::stream::{TableStream, ROW_GROUP_ROWS};
 
-fn folder(tag: &str) -> std::path::PathBuf {
+/// An empty folder of this test, removed when the test passes (kept when it fails).
+fn folder(tag: &str) -> Folder {
     let d = std::env::temp_dir().join(format!("vtrack-stream-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    Folder(d)
+}
+
+struct Folder(std::path::PathBuf);
+
+impl std::ops::Deref for Folder {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::path::Path> for Folder {
+    fn as_ref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl Drop for Folder {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
 }
 
 /// The rigid-rail preset at Δt 1e-6 s with a row every step (NP 101), for `duration` s.

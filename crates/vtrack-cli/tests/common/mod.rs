@@ -24,12 +24,77 @@ pub fn ok(o: &Output) -> String {
     String::from_utf8(o.stdout.clone()).unwrap()
 }
 
-/// An empty folder of this test process.
-pub fn scratch(name: &str) -> PathBuf {
+/// An empty folder of this test process, removed when the test passes (kept, and named on
+/// standard error, when it fails, to be looked at).
+pub fn scratch(name: &str) -> Scratch {
+    remove_stale_scratch();
     let d = std::env::temp_dir().join(format!("vtrack-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    Scratch(d)
+}
+
+/// Removes the scratch folders of test processes that have ended (a failed test's folder, one a
+/// process kept for all its tests), once per process; only where `/proc` tells live processes.
+fn remove_stale_scratch() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        if !Path::new("/proc/self").exists() {
+            return;
+        }
+        let Ok(entries) = std::fs::read_dir(std::env::temp_dir()) else {
+            return;
+        };
+        for e in entries.flatten() {
+            let name = e.file_name();
+            let Some(rest) = name.to_str().and_then(|n| n.strip_prefix("vtrack-test-")) else {
+                continue;
+            };
+            let pid = rest.split('-').next().unwrap_or("");
+            if !pid.is_empty()
+                && pid.bytes().all(|b| b.is_ascii_digit())
+                && !Path::new("/proc").join(pid).exists()
+            {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+        }
+    });
+}
+
+/// A test's scratch folder: a path, removed on drop unless the test is failing.
+pub struct Scratch(PathBuf);
+
+impl Scratch {
+    /// Keeps the folder for the rest of the process (a fixture shared by its tests); the next
+    /// test process removes it.
+    pub fn keep(self) -> PathBuf {
+        let d = self.0.clone();
+        std::mem::forget(self);
+        d
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("kept the failing test's folder {}", self.0.display());
+        } else {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
 }
 
 /// 0.06 s of the reference case at Δt = 1e-5 s and NP = 201 into `d/out`: the wheel reaches the
