@@ -138,11 +138,13 @@ const RUN_FILES: &[&str] = &[
     "config.toml",
 ];
 
-/// A small finished run (CSV and Parquet tables), made once per test process.
-fn sample_run() -> &'static Path {
-    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
-    DIR.get_or_init(|| {
-        let dir = std::env::temp_dir().join(format!("vtrack-fuzz-run-{}", std::process::id()));
+/// The files of a small finished run (CSV and Parquet tables), made once per test process and
+/// held in memory (its folder is removed once read).
+fn sample_run() -> &'static [(std::ffi::OsString, Vec<u8>)] {
+    static FILES: std::sync::OnceLock<Vec<(std::ffi::OsString, Vec<u8>)>> =
+        std::sync::OnceLock::new();
+    FILES.get_or_init(|| {
+        let dir = scratch_base().with_extension("sample");
         let mut c = vtrack_core::presets::preset("rigid-rail").unwrap();
         c.simulation.duration = 0.002;
         c.simulation.time_step = 1e-5;
@@ -157,21 +159,30 @@ fn sample_run() -> &'static Path {
         run_dir::begin(&dir).unwrap();
         let toml = commented_toml(&valid, "fuzz");
         run_dir::write_results(&dir, &r, &toml, run_dir::TableFormat::Both).unwrap();
-        dir
+        let files = std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .filter(|e| e.path().is_file())
+            .map(|e| (e.file_name(), std::fs::read(e.path()).unwrap()))
+            .collect();
+        std::fs::remove_dir_all(&dir).unwrap();
+        files
     })
+}
+
+/// The stem of this process's scratch folders.
+fn scratch_base() -> PathBuf {
+    std::env::temp_dir().join(format!("vtrack-fuzz-run-{}", std::process::id()))
 }
 
 /// A copy of the sample run with one file cut short at `cut` and bytes overwritten.
 fn damaged_copy(name: &str, cut: usize, noise: &[(usize, u8)]) -> PathBuf {
     use std::sync::atomic::{AtomicUsize, Ordering};
     static N: AtomicUsize = AtomicUsize::new(0);
-    let src = sample_run();
-    let dst = src.with_extension(format!("case{}", N.fetch_add(1, Ordering::Relaxed)));
+    let dst = scratch_base().with_extension(format!("case{}", N.fetch_add(1, Ordering::Relaxed)));
     std::fs::create_dir_all(&dst).unwrap();
-    for e in std::fs::read_dir(src).unwrap().flatten() {
-        if e.path().is_file() {
-            std::fs::copy(e.path(), dst.join(e.file_name())).unwrap();
-        }
+    for (file, bytes) in sample_run() {
+        std::fs::write(dst.join(file), bytes).unwrap();
     }
     let p = dst.join(name);
     let mut bytes = std::fs::read(&p).unwrap();
