@@ -34,8 +34,11 @@ pub fn scratch(name: &str) -> Scratch {
     Scratch(d)
 }
 
-/// Removes the scratch folders of test processes that have ended (a failed test's folder, one a
-/// process kept for all its tests), once per process; only where `/proc` tells live processes.
+/// The file that marks a folder kept as a fixture for the rest of its process.
+const FIXTURE_MARK: &str = ".vtrack-fixture";
+
+/// Removes the fixtures (`Scratch::keep`) of test processes that have ended, once per process,
+/// where `/proc` tells live processes; a failed test's folder stays until its reader removes it.
 fn remove_stale_scratch() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
@@ -54,6 +57,7 @@ fn remove_stale_scratch() {
             if !pid.is_empty()
                 && pid.bytes().all(|b| b.is_ascii_digit())
                 && !Path::new("/proc").join(pid).exists()
+                && e.path().join(FIXTURE_MARK).exists()
             {
                 let _ = std::fs::remove_dir_all(e.path());
             }
@@ -69,6 +73,7 @@ impl Scratch {
     /// test process removes it.
     pub fn keep(self) -> PathBuf {
         let d = self.0.clone();
+        std::fs::write(d.join(FIXTURE_MARK), b"").unwrap();
         std::mem::forget(self);
         d
     }
